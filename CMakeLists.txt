@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(sphswe VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes the C wrapper
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SPHSWE_NATIVE "Compile for the build machine's instruction set (-march=native)" ON)
+option(SPHSWE_BUILD_TESTS "Build the doctest suite" ON)
+option(SPHSWE_BUILD_BENCH "Build the Google Benchmark executables" ON)
+option(SPHSWE_DEBUG_CHECKS "Expensive invariant checks (SPHSWE_DEBUG_CHECKS macro)" OFF)
+set(SPHSWE_PGO "" CACHE STRING "Profile-guided optimisation phase: '', 'generate' or 'use'")
+set(SPHSWE_PGO_DIR "${CMAKE_BINARY_DIR}/pgo-profile" CACHE PATH "Where PGO profiles are written and read")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(SphsweDependencies)
+include(SphsweFlags)
+
+add_subdirectory(engine)
+if(SPHSWE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SPHSWE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,128 @@
+#include "sphswe/core/particle_store.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+namespace sphswe {
+
+ParticleStore::ParticleStore(std::string set_name, FieldRegistry registry)
+    : set_name_(std::move(set_name)), registry_(std::move(registry)) {
+  for (const FieldInfo& info : registry_.fields()) {
+    arena_of_.push_back(info.access);
+    slot_.push_back(static_cast<std::uint32_t>(info.access == FieldAccess::hot ? hot_count_++ : cold_count_++));
+  }
+  grow(simd_width);
+}
+
+real* ParticleStore::field_pointer(FieldId field) noexcept {
+  AlignedBuffer<real>& arena = arena_of_[field] == FieldAccess::hot ? hot_ : cold_;
+  return arena.data() + static_cast<std::size_t>(slot_[field]) * capacity_;
+}
+
+void ParticleStore::grow(std::size_t min_capacity) {
+  // Capacity is a multiple of the SIMD batch (and so of 64 bytes for doubles on AVX-512; of
+  // 8 reals in any case), keeping every field's start aligned.
+  const std::size_t quantum = std::max<std::size_t>(simd_width, buffer_alignment / sizeof(real));
+  std::size_t new_capacity = std::max(min_capacity, capacity_ + capacity_ / 2);
+  new_capacity = (new_capacity + quantum - 1) / quantum * quantum;
+  if (new_capacity <= capacity_) return;
+
+  auto regrow = [&](AlignedBuffer<real>& arena, std::size_t fields) {
+    AlignedBuffer<real> bigger(fields * new_capacity);
+    for (std::size_t s = 0; s < fields; ++s)
+      std::memcpy(bigger.data() + s * new_capacity, arena.data() + s * capacity_, size_ * sizeof(real));
+    arena = std::move(bigger);
+  };
+  regrow(hot_, hot_count_);
+  regrow(cold_, cold_count_);
+  AlignedBuffer<ParticleId> bigger_ids(new_capacity);
+  if (size_ != 0) std::memcpy(bigger_ids.data(), ids_.data(), size_ * sizeof(ParticleId));
+  ids_ = std::move(bigger_ids);
+  scratch_hot_.reset(hot_count_ * new_capacity);
+  scratch_cold_.reset(cold_count_ * new_capacity);
+  scratch_ids_.reset(new_capacity);
+  removal_mark_.resize(new_capacity, 0);
+  capacity_ = new_capacity;
+  fill_padding(size_);
+}
+
+void ParticleStore::fill_padding(std::size_t from) {
+  for (FieldId f = 0; f < registry_.size(); ++f)
+    std::fill(field_pointer(f) + from, field_pointer(f) + capacity_, registry_.info(f).padding_value);
+}
+
+std::size_t ParticleStore::append(std::size_t count) {
+  const std::size_t first = size_;
+  const std::size_t new_size = size_ + count;
+  if (round_up_to_batch(new_size) + simd_width > capacity_) grow(round_up_to_batch(new_size) + simd_width);
+  for (std::size_t k = first; k < new_size; ++k) {
+    ids_[k] = next_id_++;
+    removal_mark_[k] = 0;
+  }
+  size_ = new_size;  // the new particles' fields already hold padding values
+  index_of_stale_ = true;
+  return first;
+}
+
+void ParticleStore::mark_for_removal(std::size_t index) {
+  if (index >= size_) throw std::out_of_range("particle store: removal of index past the end");
+  if (removal_mark_[index] == 0) {
+    removal_mark_[index] = 1;
+    ++marked_count_;
+  }
+}
+
+void ParticleStore::remove_marked() {
+  if (marked_count_ == 0) return;
+  std::vector<ParticleIndex> keep;
+  keep.reserve(size_ - marked_count_);
+  for (std::size_t k = 0; k < size_; ++k)
+    if (removal_mark_[k] == 0) keep.push_back(static_cast<ParticleIndex>(k));
+  apply_permutation(keep);
+}
+
+void ParticleStore::apply_permutation(std::span<const ParticleIndex> new_to_old) {
+  const std::size_t new_size = new_to_old.size();
+  if (new_size + marked_count_ != size_)
+    throw std::logic_error("particle store: permutation length does not match the unmarked particles");
+#ifdef SPHSWE_DEBUG_CHECKS
+  std::vector<std::uint8_t> seen(size_, 0);
+  for (ParticleIndex old : new_to_old)
+    if (old >= size_ || seen[old]++ || removal_mark_[old])
+      throw std::logic_error("particle store: permutation is not a bijection onto unmarked particles");
+#endif
+  // Gather each arena's fields into scratch, then swap: one read and one write per value.
+  auto permute_arena = [&](AlignedBuffer<real>& arena, AlignedBuffer<real>& scratch, std::size_t fields) {
+    for (std::size_t s = 0; s < fields; ++s) {
+      const real* src = arena.data() + s * capacity_;
+      real* dst = scratch.data() + s * capacity_;
+      for (std::size_t k = 0; k < new_size; ++k) dst[k] = src[new_to_old[k]];
+    }
+    std::swap(arena, scratch);
+  };
+  permute_arena(hot_, scratch_hot_, hot_count_);
+  permute_arena(cold_, scratch_cold_, cold_count_);
+  for (std::size_t k = 0; k < new_size; ++k) scratch_ids_[k] = ids_[new_to_old[k]];
+  std::swap(ids_, scratch_ids_);
+  std::fill(removal_mark_.begin(), removal_mark_.end(), 0);
+  marked_count_ = 0;
+  size_ = new_size;
+  fill_padding(size_);
+  ++order_generation_;
+  index_of_stale_ = true;
+}
+
+void ParticleStore::rebuild_index_of() const {
+  index_of_id_.assign(next_id_, no_particle);
+  for (std::size_t k = 0; k < size_; ++k) index_of_id_[ids_[k]] = static_cast<ParticleIndex>(k);
+  index_of_stale_ = false;
+}
+
+std::optional<std::size_t> ParticleStore::index_of(ParticleId id) const {
+  if (index_of_stale_) rebuild_index_of();
+  if (id >= index_of_id_.size() || index_of_id_[id] == no_particle) return std::nullopt;
+  return index_of_id_[id];
+}
+
+}  // namespace sphswe

@@ -1,0 +1,183 @@
+#include "sphswe/neighbour/cell_grid.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "sphswe/neighbour/morton.hpp"
+
+namespace sphswe {
+namespace {
+
+constexpr int block_bits = 2;  // 4x4 cells per Morton block
+constexpr std::uint64_t block_mask = (1u << block_bits) - 1;
+constexpr std::int64_t max_cell_coordinate = (std::int64_t{1} << 30) - 1;
+
+std::uint64_t key_2d(std::uint32_t cx, std::uint32_t cy) noexcept {
+  return (morton_encode(cx >> block_bits, cy >> block_bits) << (2 * block_bits)) |
+         ((cy & block_mask) << block_bits) | (cx & block_mask);
+}
+
+}  // namespace
+
+void CellGrid::cell_coordinates(real x, real y, std::int64_t& cx, std::int64_t& cy) const noexcept {
+  cx = static_cast<std::int64_t>(std::floor((x - origin_x_) * inv_cell_size_));
+  cy = dimension_ == 2 ? static_cast<std::int64_t>(std::floor((y - origin_y_) * inv_cell_size_)) : 0;
+}
+
+std::uint64_t CellGrid::key_of_cell(std::int64_t cx, std::int64_t cy) const noexcept {
+  if (cx < 0 || cy < 0 || cx > max_cell_coordinate || cy > max_cell_coordinate) return ~std::uint64_t{0};
+  return dimension_ == 1 ? static_cast<std::uint64_t>(cx)
+                         : key_2d(static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy));
+}
+
+std::uint64_t CellGrid::key_of_point(real x, real y) const noexcept {
+  std::int64_t cx, cy;
+  cell_coordinates(x, y, cx, cy);
+  return key_of_cell(cx, cy);
+}
+
+void CellGrid::bin(int dimension, const real* x, const real* y, std::size_t n, real cell_size,
+                   const std::uint8_t* removal_marks) {
+  if (dimension != 1 && dimension != 2) throw std::logic_error("cell grid: dimension must be 1 or 2");
+  if (!(cell_size > 0) || !std::isfinite(cell_size)) throw std::logic_error("cell grid: cell size must be positive");
+  dimension_ = dimension;
+  cell_size_ = cell_size;
+  inv_cell_size_ = 1 / cell_size;
+
+  // The origin sits one cell below the lowest particle, so that every neighbour cell of an
+  // occupied cell has non-negative coordinates.
+  real min_x = std::numeric_limits<real>::max(), min_y = min_x;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (removal_marks && removal_marks[i]) continue;
+    min_x = std::min(min_x, x[i]);
+    if (dimension == 2) min_y = std::min(min_y, y[i]);
+  }
+  origin_x_ = n ? min_x - cell_size : 0;
+  origin_y_ = (n && dimension == 2) ? min_y - cell_size : 0;
+
+  keys_.resize(n);
+  new_to_old_.resize(n);
+  std::size_t count = 0;
+  std::uint64_t max_key = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (removal_marks && removal_marks[i]) continue;
+    const std::uint64_t key = key_of_point(x[i], dimension == 2 ? y[i] : 0);
+    if (key == ~std::uint64_t{0})
+      throw std::runtime_error("cell grid: particle far outside the domain (position " + std::to_string(x[i]) + ")");
+    keys_[count] = key;
+    new_to_old_[count] = static_cast<ParticleIndex>(i);
+    max_key = std::max(max_key, key);
+    ++count;
+  }
+  keys_.resize(count);
+  new_to_old_.resize(count);
+  radix_sort(count, max_key);
+
+  cell_keys_.clear();
+  cell_start_.clear();
+  for (std::size_t k = 0; k < count; ++k) {
+    if (k == 0 || keys_[k] != keys_[k - 1]) {
+      cell_keys_.push_back(keys_[k]);
+      cell_start_.push_back(static_cast<ParticleIndex>(k));
+    }
+  }
+  cell_start_.push_back(static_cast<ParticleIndex>(count));
+  build_neighbour_ranges();
+}
+
+void CellGrid::radix_sort(std::size_t count, std::uint64_t max_key) {
+  // LSD radix sort of (key, index), 11-bit digits, all histograms in one pass over the keys.
+  constexpr int digit_bits = 11;
+  constexpr std::size_t buckets = std::size_t{1} << digit_bits;
+  const int key_bits = max_key == 0 ? 1 : 64 - std::countl_zero(max_key);
+  const int passes = (key_bits + digit_bits - 1) / digit_bits;
+  std::vector<std::array<ParticleIndex, buckets>> histogram(passes);
+  for (auto& h : histogram) h.fill(0);
+  for (std::size_t k = 0; k < count; ++k)
+    for (int p = 0; p < passes; ++p) ++histogram[p][(keys_[k] >> (p * digit_bits)) & (buckets - 1)];
+
+  keys_scratch_.resize(count);
+  index_scratch_.resize(count);
+  for (int p = 0; p < passes; ++p) {
+    auto& offsets = histogram[p];
+    if (std::find(offsets.begin(), offsets.end(), static_cast<ParticleIndex>(count)) != offsets.end())
+      continue;  // every key has the same digit: this pass would be the identity
+    ParticleIndex running = 0;
+    for (auto& c : offsets) running += std::exchange(c, running);
+    const int shift = p * digit_bits;
+    for (std::size_t k = 0; k < count; ++k) {
+      const ParticleIndex slot = offsets[(keys_[k] >> shift) & (buckets - 1)]++;
+      keys_scratch_[slot] = keys_[k];
+      index_scratch_[slot] = new_to_old_[k];
+    }
+    keys_.swap(keys_scratch_);
+    new_to_old_.swap(index_scratch_);
+  }
+}
+
+std::size_t CellGrid::find_cell(std::uint64_t key) const noexcept {
+  auto it = std::lower_bound(cell_keys_.begin(), cell_keys_.end(), key);
+  return (it != cell_keys_.end() && *it == key) ? static_cast<std::size_t>(it - cell_keys_.begin()) : cell_count();
+}
+
+void CellGrid::build_neighbour_ranges() {
+  const std::size_t cells = cell_count();
+  // At most 3 (1D) or 9 (2D) ranges per cell before merging: fill a fixed-stride table in
+  // parallel, then compact.
+  const std::size_t stride = dimension_ == 1 ? 3 : 9;
+  std::vector<IndexRange> table(cells * stride);
+  std::vector<std::uint32_t> used(cells);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      std::int64_t cx, cy;
+      const std::uint64_t key = cell_keys_[c];
+      if (dimension_ == 1) {
+        cx = static_cast<std::int64_t>(key);
+        cy = 0;
+      } else {
+        const std::uint64_t block = key >> (2 * block_bits);
+        std::uint32_t bx, by;
+        morton_decode(block, bx, by);
+        cx = (static_cast<std::int64_t>(bx) << block_bits) | static_cast<std::int64_t>(key & block_mask);
+        cy = (static_cast<std::int64_t>(by) << block_bits) | static_cast<std::int64_t>((key >> block_bits) & block_mask);
+      }
+      IndexRange* out = table.data() + c * stride;
+      std::uint32_t n = 0;
+      const int dy_lo = dimension_ == 2 ? -1 : 0, dy_hi = dimension_ == 2 ? 1 : 0;
+      for (int dy = dy_lo; dy <= dy_hi; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::uint64_t k = key_of_cell(cx + dx, cy + dy);
+          if (k == ~std::uint64_t{0}) continue;
+          const std::size_t nc = (dx == 0 && dy == 0) ? c : find_cell(k);
+          if (nc < cells) out[n++] = cell(nc);
+        }
+      std::sort(out, out + n, [](const IndexRange& a, const IndexRange& b) { return a.begin < b.begin; });
+      std::uint32_t merged = 0;
+      for (std::uint32_t k = 0; k < n; ++k) {
+        if (merged > 0 && out[merged - 1].end == out[k].begin) out[merged - 1].end = out[k].end;
+        else out[merged++] = out[k];
+      }
+      used[c] = merged;
+    }
+  });
+  range_offset_.resize(cells + 1);
+  range_offset_[0] = 0;
+  for (std::size_t c = 0; c < cells; ++c) range_offset_[c + 1] = range_offset_[c] + used[c];
+  ranges_.resize(range_offset_[cells]);
+  for (std::size_t c = 0; c < cells; ++c)
+    std::copy_n(table.data() + c * stride, used[c], ranges_.data() + range_offset_[c]);
+}
+
+real CellGrid::mean_ranges_per_cell() const noexcept {
+  return cell_count() ? static_cast<real>(ranges_.size()) / static_cast<real>(cell_count()) : 0;
+}
+
+}  // namespace sphswe

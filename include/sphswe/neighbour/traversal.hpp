@@ -1,0 +1,78 @@
+#pragma once
+// How pairs are traversed, kept apart from what happens for a pair (ANCHORS.md practice 7).
+//
+// Traversal is gather-only: each particle i walks the contiguous candidate ranges of its
+// cell and accumulates into its own registers, so no two tasks write the same slot and no
+// atomics are needed. Candidates are visited in SIMD batches of consecutive j; lanes past a
+// range's end are masked off (their loads stay inside the padded buffers). The pair body
+// itself must also reject candidates outside the kernel support (the kernels are zero there).
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
+#include <span>
+
+#include "sphswe/neighbour/cell_grid.hpp"
+
+namespace sphswe {
+
+template <class T>
+inline constexpr std::size_t batch_width = 1;
+template <>
+inline constexpr std::size_t batch_width<real_batch> = real_batch::size;
+
+/// Loads value j (scalar) or the batch starting at j (SIMD); j + width may pass size().
+template <class T>
+inline T load_at(const real* p, std::size_t j) noexcept {
+  if constexpr (std::is_same_v<T, real>) return p[j];
+  else return T::load_unaligned(p + j);
+}
+
+/// Lane mask "j0 + lane < end" for a batch of candidates starting at j0.
+template <class T>
+inline auto lanes_before(std::size_t j0, std::size_t end) noexcept {
+  if constexpr (std::is_same_v<T, real>) {
+    return j0 < end;
+  } else {
+    alignas(64) static constexpr real lane_index[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+    static_assert(T::size <= 16);
+    return T::load_aligned(lane_index) < T(static_cast<real>(end - j0));
+  }
+}
+
+/// Calls pair(j0, mask) for every candidate batch (T = real_batch) or candidate (T = real)
+/// in `ranges`, where mask marks the lanes that are real candidates.
+template <class T, class PairBody>
+inline void for_each_candidate(std::span<const IndexRange> ranges, PairBody&& pair) {
+  constexpr std::size_t width = batch_width<T>;
+  for (const IndexRange& range : ranges) {
+    std::size_t j = range.begin;
+    for (; j + width <= range.end; j += width) pair(j, lanes_before<T>(j, j + width));
+    if (j < range.end) pair(j, lanes_before<T>(j, range.end));
+  }
+}
+
+/// Runs cell_body(cell) for every occupied cell, in parallel over blocks of consecutive
+/// (Morton-ordered, hence compact) cells.
+template <class CellBody>
+inline void parallel_for_cells(const CellGrid& grid, CellBody&& cell_body, std::size_t grain = 32) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cell_count(), grain),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t c = r.begin(); c != r.end(); ++c) cell_body(c);
+                    });
+}
+
+/// Runs particle_body(i, candidate_ranges) for every binned particle, in parallel.
+template <class ParticleBody>
+inline void parallel_for_particles(const CellGrid& grid, ParticleBody&& particle_body, std::size_t grain = 32) {
+  parallel_for_cells(
+      grid,
+      [&](std::size_t c) {
+        const IndexRange own = grid.cell(c);
+        const std::span<const IndexRange> candidates = grid.neighbour_ranges(c);
+        for (ParticleIndex i = own.begin; i != own.end; ++i) particle_body(i, candidates);
+      },
+      grain);
+}
+
+}  // namespace sphswe
