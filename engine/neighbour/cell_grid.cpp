@@ -123,6 +123,38 @@ void CellGrid::radix_sort(std::size_t count, std::uint64_t max_key) {
   }
 }
 
+std::size_t CellGrid::find_cell_near(std::uint64_t key, std::size_t hint) const noexcept {
+  // Neighbour cells are mostly a few ranks away in block-Morton order: gallop from the hint
+  // (exponential search), then bisect the bracket, instead of bisecting all cells.
+  const std::size_t cells = cell_keys_.size();
+  std::size_t first, last;  // key lies in [first, last)
+  if (cell_keys_[hint] < key) {
+    std::size_t below = hint, step = 1, probe = hint + 1;
+    while (probe < cells && cell_keys_[probe] < key) {
+      below = probe;
+      step *= 2;
+      probe = hint + step;
+    }
+    first = below + 1;
+    last = std::min(probe + 1, cells);
+  } else {
+    std::size_t at_or_above = hint, step = 1;
+    first = 0;
+    while (step <= hint) {
+      const std::size_t probe = hint - step;
+      if (cell_keys_[probe] < key) {
+        first = probe + 1;
+        break;
+      }
+      at_or_above = probe;
+      step *= 2;
+    }
+    last = at_or_above + 1;
+  }
+  auto it = std::lower_bound(cell_keys_.begin() + first, cell_keys_.begin() + last, key);
+  return (it != cell_keys_.begin() + last && *it == key) ? static_cast<std::size_t>(it - cell_keys_.begin()) : cells;
+}
+
 std::size_t CellGrid::find_cell(std::uint64_t key) const noexcept {
   auto it = std::lower_bound(cell_keys_.begin(), cell_keys_.end(), key);
   return (it != cell_keys_.end() && *it == key) ? static_cast<std::size_t>(it - cell_keys_.begin()) : cell_count();
@@ -133,8 +165,10 @@ void CellGrid::build_neighbour_ranges() {
   // At most 3 (1D) or 9 (2D) ranges per cell before merging: fill a fixed-stride table in
   // parallel, then compact.
   const std::size_t stride = dimension_ == 1 ? 3 : 9;
-  std::vector<IndexRange> table(cells * stride);
-  std::vector<std::uint32_t> used(cells);
+  range_table_.resize(cells * stride);
+  range_used_.resize(cells);
+  IndexRange* const table = range_table_.data();
+  std::uint32_t* const used = range_used_.data();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       std::int64_t cx, cy;
@@ -149,14 +183,14 @@ void CellGrid::build_neighbour_ranges() {
         cx = (static_cast<std::int64_t>(bx) << block_bits) | static_cast<std::int64_t>(key & block_mask);
         cy = (static_cast<std::int64_t>(by) << block_bits) | static_cast<std::int64_t>((key >> block_bits) & block_mask);
       }
-      IndexRange* out = table.data() + c * stride;
+      IndexRange* out = table + c * stride;
       std::uint32_t n = 0;
       const int dy_lo = dimension_ == 2 ? -1 : 0, dy_hi = dimension_ == 2 ? 1 : 0;
       for (int dy = dy_lo; dy <= dy_hi; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const std::uint64_t k = key_of_cell(cx + dx, cy + dy);
           if (k == ~std::uint64_t{0}) continue;
-          const std::size_t nc = (dx == 0 && dy == 0) ? c : find_cell(k);
+          const std::size_t nc = (dx == 0 && dy == 0) ? c : find_cell_near(k, c);
           if (nc < cells) out[n++] = cell(nc);
         }
       std::sort(out, out + n, [](const IndexRange& a, const IndexRange& b) { return a.begin < b.begin; });
@@ -173,7 +207,7 @@ void CellGrid::build_neighbour_ranges() {
   for (std::size_t c = 0; c < cells; ++c) range_offset_[c + 1] = range_offset_[c] + used[c];
   ranges_.resize(range_offset_[cells]);
   for (std::size_t c = 0; c < cells; ++c)
-    std::copy_n(table.data() + c * stride, used[c], ranges_.data() + range_offset_[c]);
+    std::copy_n(table + c * stride, used[c], ranges_.data() + range_offset_[c]);
 }
 
 real CellGrid::mean_ranges_per_cell() const noexcept {

@@ -71,10 +71,10 @@ void NeighbourSearch::resort(ParticleStore& store, FieldId x, FieldId y, FieldId
   store.apply_permutation(grid_.permutation());
 
   const std::size_t n = store.size();
-  x_at_sort_.reset(n);
+  if (x_at_sort_.size() < n) x_at_sort_.reset(store.capacity());  // reused between sorts
   std::copy_n(store.data(x), n, x_at_sort_.data());
   if (dimension_ == 2) {
-    y_at_sort_.reset(n);
+    if (y_at_sort_.size() < n) y_at_sort_.reset(store.capacity());
     std::copy_n(store.data(y), n, y_at_sort_.data());
   }
   size_at_sort_ = n;

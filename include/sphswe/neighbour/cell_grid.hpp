@@ -59,6 +59,7 @@ class CellGrid {
 
  private:
   void radix_sort(std::size_t count, std::uint64_t max_key);
+  std::size_t find_cell_near(std::uint64_t key, std::size_t hint) const noexcept;
   void build_neighbour_ranges();
 
   int dimension_ = 2;
@@ -69,6 +70,8 @@ class CellGrid {
   std::vector<ParticleIndex> cell_start_;
   std::vector<std::uint32_t> range_offset_;
   std::vector<IndexRange> ranges_;
+  std::vector<IndexRange> range_table_;  ///< scratch: unmerged ranges, 3 or 9 per cell
+  std::vector<std::uint32_t> range_used_;
 };
 
 }  // namespace sphswe
