@@ -30,7 +30,7 @@ void ParticleStore::grow(std::size_t min_capacity) {
 
   auto regrow = [&](AlignedBuffer<real>& arena, std::size_t fields) {
     AlignedBuffer<real> bigger(fields * new_capacity);
-    for (std::size_t s = 0; s < fields; ++s)
+    for (std::size_t s = 0; s < fields && size_ > 0; ++s)
       std::memcpy(bigger.data() + s * new_capacity, arena.data() + s * capacity_, size_ * sizeof(real));
     arena = std::move(bigger);
   };

@@ -210,6 +210,14 @@ void CellGrid::build_neighbour_ranges() {
     std::copy_n(table + c * stride, used[c], ranges_.data() + range_offset_[c]);
 }
 
+IndexRange CellGrid::particles_in_key_range(std::uint64_t key_lo, std::uint64_t key_hi) const noexcept {
+  const auto first = std::lower_bound(cell_keys_.begin(), cell_keys_.end(), key_lo);
+  const auto last = std::upper_bound(cell_keys_.begin(), cell_keys_.end(), key_hi);
+  if (first >= last) return {0, 0};
+  return {cell_start_[static_cast<std::size_t>(first - cell_keys_.begin())],
+          cell_start_[static_cast<std::size_t>(last - cell_keys_.begin())]};
+}
+
 real CellGrid::mean_ranges_per_cell() const noexcept {
   return cell_count() ? static_cast<real>(ranges_.size()) / static_cast<real>(cell_count()) : 0;
 }

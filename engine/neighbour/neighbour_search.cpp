@@ -16,7 +16,7 @@ NeighbourSearch::NeighbourSearch(int dimension, SortPolicy policy) : dimension_(
   if (policy.every_steps < 1) throw std::logic_error("neighbour search: every_steps must be >= 1");
 }
 
-bool NeighbourSearch::update(ParticleStore& store, FieldId x, FieldId y, FieldId h) {
+bool NeighbourSearch::update(ParticleStore& store, FieldId x, FieldId y, FieldId h, real lookahead) {
   const std::size_t n = store.size();
   const real* px = store.data(x);
   const real* py = dimension_ == 2 ? store.data(y) : nullptr;
@@ -50,22 +50,21 @@ bool NeighbourSearch::update(ParticleStore& store, FieldId x, FieldId y, FieldId
   ++updates_since_sort_;
 
   const real cell = grid_.cell_size();
-  const bool skin_broken = 2 * e.h_max + 2 * max_displacement_ > cell;
+  const bool skin_broken = 2 * e.h_max + 2 * (max_displacement_ + lookahead) > cell;
   // Cells far larger than needed waste pair checks: re-size when h has shrunk a lot.
   const bool cells_too_coarse = 2 * e.h_max < 0.5 * cell * (1 - policy_.skin_fraction);
-  if (resort_requested_ || !same_particles || skin_broken || cells_too_coarse ||
-      updates_since_sort_ >= policy_.every_steps) {
-    resort(store, x, y, h, e.h_max);
-    return true;
-  }
-  return false;
+  const bool sorted = resort_requested_ || !same_particles || skin_broken || cells_too_coarse ||
+                      updates_since_sort_ >= policy_.every_steps;
+  if (sorted) resort(store, x, y, h, e.h_max);
+  h_limit_ = std::min(policy_.h_cap, grid_.cell_size() / 2 - max_displacement_ - lookahead);
+  return sorted;
 }
 
 void NeighbourSearch::resort(ParticleStore& store, FieldId x, FieldId y, FieldId h, real h_search_max) {
   const bool empty = store.size() == store.marked_count();
   if (!empty && (!(h_search_max > 0) || !std::isfinite(h_search_max)))
     throw std::runtime_error("neighbour search: smoothing lengths must be positive and finite");
-  const real cell_size = empty ? 1 : 2 * h_search_max / (1 - policy_.skin_fraction);
+  const real cell_size = empty ? 1 : 2 * h_search_max * (1 + policy_.h_growth) / (1 - policy_.skin_fraction);
   grid_.bin(dimension_, store.data(x), dimension_ == 2 ? store.data(y) : nullptr, store.size(), cell_size,
             store.removal_marks());
   store.apply_permutation(grid_.permutation());

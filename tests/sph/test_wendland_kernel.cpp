@@ -89,3 +89,13 @@ TEST_CASE("Wendland C2 SIMD batches equal scalar evaluation") {
   check_simd_against_scalar<1>();
   check_simd_against_scalar<2>();
 }
+
+TEST_CASE("Wendland C2 h-derivative matches finite differences") {
+  for (real r : {0.0, 0.1, 0.5, 1.0, 1.7}) {
+    const real h = 0.9, eps = 1e-6;
+    const real fd1 = (WendlandC2<1>::value(r, 1 / (h + eps)) - WendlandC2<1>::value(r, 1 / (h - eps))) / (2 * eps);
+    const real fd2 = (WendlandC2<2>::value(r, 1 / (h + eps)) - WendlandC2<2>::value(r, 1 / (h - eps))) / (2 * eps);
+    CHECK(WendlandC2<1>::h_derivative(r, 1 / h) == doctest::Approx(fd1).epsilon(1e-6));
+    CHECK(WendlandC2<2>::h_derivative(r, 1 / h) == doctest::Approx(fd2).epsilon(1e-6));
+  }
+}

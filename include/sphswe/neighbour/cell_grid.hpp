@@ -54,6 +54,9 @@ class CellGrid {
   void cell_coordinates(real x, real y, std::int64_t& cx, std::int64_t& cy) const noexcept;
   /// Key of integer cell coordinates, or ~0 when they fall outside the key space.
   std::uint64_t key_of_cell(std::int64_t cx, std::int64_t cy) const noexcept;
+  /// Particles (sorted order) of all occupied cells with key_lo <= key <= key_hi: one
+  /// contiguous range, since cells are stored in key order. In 1D that is an interval of the axis.
+  IndexRange particles_in_key_range(std::uint64_t key_lo, std::uint64_t key_hi) const noexcept;
   /// Mean number of candidate ranges per cell (1 means perfectly contiguous neighbourhoods).
   real mean_ranges_per_cell() const noexcept;
 

@@ -35,6 +35,18 @@ struct WendlandC2 {
     return T(sigma) * inv_h_pow_dim(inv_h) * (T(1) + T(2) * q) * (t2 * t2);
   }
 
+  /// dw/dh = -sigma h^-(D+1) [D f(q) + q f'(q)], f(q) = (1 + 2q)(1 - q/2)^4,
+  /// f'(q) = -5 q (1 - q/2)^3; the grad-h (Omega) factor needs it.
+  template <class T>
+  static T h_derivative(const T& r, const T& inv_h) noexcept {
+    const T q = r * inv_h;
+    const T t = xsimd::max(T(1) - T(0.5) * q, T(0));
+    const T t3 = t * t * t;
+    const T f = (T(1) + T(2) * q) * t3 * t;
+    const T df = T(-5) * q * t3;
+    return T(-sigma) * inv_h_pow_dim(inv_h) * inv_h * (T(Dim) * f + q * df);
+  }
+
   /// F(r, h) such that grad_i w_ij = r_ij * F; zero for q >= 2.
   template <class T>
   static T gradient_factor(const T& r, const T& inv_h) noexcept {

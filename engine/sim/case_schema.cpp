@@ -1,0 +1,104 @@
+#include "sphswe/sim/case_schema.hpp"
+
+namespace sphswe::sim {
+
+using namespace sphswe::io;
+
+namespace {
+
+TableSpec build_schema() {
+  TableSpec case_table{.name = "case", .description = "what the case is", .required = true};
+  case_table.keys = {string_key("name", "case name: names the default output folder out/<name>/"),
+                     string_key("description", "one line on what the case shows", "")};
+
+  TableSpec time{.name = "time", .description = "time stepping and output times", .required = true};
+  time.keys = {real_key("end", "s", "simulated end time").above(0),
+               real_key("cfl", "1", "Courant number: dt = cfl min h / (|u| + c)", 0.8).above(0).at_most(1),
+               real_key("output_interval", "s", "interval between frames in result.h5 and ledger rows", 1.0).above(0),
+               integer_key("max_steps", "1", "stop with an error after this many steps", 100000000).at_least(1),
+               real_key("min_dt", "s", "a stable step below this is a time-step collapse (exit 3)", 1e-9).above(0)};
+
+  TableSpec physics{.name = "physics", .description = "SPH shallow-water scheme (MODEL.md sections 1-3)"};
+  physics.keys = {
+      real_key("gravity", "m/s^2", "gravitational acceleration", 9.81).above(0),
+      real_key("alpha", "1", "artificial viscosity coefficient (Monaghan)", 0.2).at_least(0),
+      real_key("beta", "1", "water-level diffusion coefficient (Antuono et al. 2012)", 0.2).at_least(0),
+      string_key("depth_method", "depth (1D: area) by the continuity equation or by kernel summation",
+                 "continuity")
+          .one_of({"continuity", "summation"}),
+      real_key("h_factor", "1", "smoothing length over particle spacing", 1.3).range(0.8, 3),
+      real_key("h_cap_factor", "1", "cap on h as a multiple of the largest initial h", 2.0).at_least(1),
+      real_key("shock_switch", "1", "compression h|div u|/c at which the pressure term is fully conservative", 0.1)
+          .above(0)};
+
+  TableSpec neighbour{.name = "neighbour", .description = "neighbour search and Morton re-sorting"};
+  neighbour.keys = {integer_key("sort_every", "steps", "re-sort at least this often", 100).at_least(1),
+                    real_key("skin", "1", "fraction of the cell size kept for motion between sorts", 0.2).range(0.01, 0.8),
+                    real_key("h_growth", "1", "growth of h allowed between sorts", 0.1).range(0, 1)};
+
+  TableSpec output{.name = "output", .description = "what is written besides frames, ledger and summary"};
+  output.keys = {bool_key("frames", "write particle frames to result.h5/result.xdmf", true),
+                 real_key("gauge_interval", "s", "sampling interval of gauges", 0.1).above(0)};
+
+  TableSpec station{.name = "station", .description = "a cross-section at a chainage of the reach"};
+  station.keys = {
+      real_key("s", "m", "chainage of the station", 0.0).at_least(0),
+      string_key("shape", "section shape").one_of({"rectangular", "trapezoidal", "surveyed"}),
+      real_key("bottom_width", "m", "bottom width (rectangular, trapezoidal)", 1.0).at_least(0),
+      real_key("side_slope", "1", "bank slope, horizontal per vertical (trapezoidal)", 0.0).at_least(0),
+      pair_list_key("points", "m", "surveyed section: (y across, z elevation) points, y increasing", {}),
+      real_key("invert", "m", "bed (invert) elevation at the station", 0.0)};
+
+  TableSpec bed_feature{.name = "bed_feature", .description = "an analytic addition to the bed elevation"};
+  bed_feature.keys = {string_key("kind", "gaussian: h exp(-(s-c)^2/(2w^2)); step: h for s >= c; "
+                                         "parabolic_bump: h (1 - ((s-c)/w)^2) for |s-c| < w; bowl: h ((s-c)^2/w^2 - 1)")
+                          .one_of({"gaussian", "step", "parabolic_bump", "bowl"}),
+                      real_key("centre", "m", "chainage of the centre (step: of the step)"),
+                      real_key("height", "m", "height (bowl: depth h0 of the bowl)"),
+                      real_key("width", "m", "gaussian: standard deviation; bump: half width; bowl: a", 1.0).above(0)};
+
+  TableSpec initial{.name = "initial", .description = "initial water on [from, to) of the reach; later entries win"};
+  initial.keys = {real_key("from", "m", "start chainage", 0.0), real_key("to", "m", "end chainage", 1e30),
+                  real_key("depth", "m", "depth above the bed (give depth or level)", 0.0).at_least(0),
+                  real_key("level", "m", "water-surface level (give depth or level)", 0.0),
+                  real_key("velocity", "m/s", "velocity (give velocity or discharge)", 0.0),
+                  real_key("discharge", "m^3/s", "discharge (give velocity or discharge)", 0.0)};
+
+  TableSpec reach{.name = "reach", .description = "a 1D reach: centreline, sections, bed, initial water"};
+  reach.keys = {string_key("name", "reach name (gauges and profiles refer to it)"),
+                pair_list_key("centreline", "m", "centreline polyline (x, y); chainage runs from the first point"),
+                real_key("spacing", "m", "particle spacing (equal_mass: where the area is largest)").above(0),
+                string_key("layout", "equal_mass: equal particle volumes; uniform: equal spacing", "equal_mass")
+                    .one_of({"equal_mass", "uniform"}),
+                real_key("manning", "s/m^(1/3)", "Manning roughness n", 0.0).at_least(0),
+                string_key("upstream", "upstream end (s = 0)", "wall").one_of({"wall"}),
+                string_key("downstream", "downstream end (s = length)", "wall").one_of({"wall"})};
+  reach.table_arrays = {station, bed_feature, initial};
+
+  TableSpec gauge{.name = "gauge", .description = "a time series at a point"};
+  gauge.keys = {string_key("name", "gauge name: probes/gauge_<name>.csv"),
+                string_key("reach", "1D: the reach the gauge is on", ""), real_key("s", "m", "1D: chainage", 0.0),
+                real_key("x", "m", "2D: x", 0.0), real_key("y", "m", "2D: y", 0.0)};
+
+  TableSpec profile{.name = "profile", .description = "values along a line at given times"};
+  profile.keys = {string_key("name", "profile name: probes/profile_<name>_t<time>.csv"),
+                  string_key("reach", "1D: the reach to sample along", ""),
+                  real_key("from", "m", "1D: first chainage", 0.0),
+                  real_key("to", "m", "1D: last chainage (negative: the reach end)", -1.0),
+                  integer_key("samples", "1", "number of sample points", 1001).at_least(2),
+                  real_list_key("times", "s", "times at which the profile is written")};
+
+  TableSpec root{.name = "", .description = "a sphswe case file"};
+  root.tables = {case_table, time, physics, neighbour, output};
+  root.table_arrays = {reach, gauge, profile};
+  return root;
+}
+
+}  // namespace
+
+const TableSpec& case_schema() {
+  static const TableSpec schema = build_schema();
+  return schema;
+}
+
+}  // namespace sphswe::sim

@@ -1,0 +1,437 @@
+#include "sphswe/sim/simulation.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "sphswe/core/error.hpp"
+#include "sphswe/io/json_writer.hpp"
+#include "sphswe/io/progress.hpp"
+#include "sphswe/io/result_writer.hpp"
+#include "sphswe/simd/batch.hpp"
+#include "sphswe/swe1d/reach_model.hpp"
+
+namespace sphswe::sim {
+namespace {
+
+swe1d::CrossSection section_from(const io::Params& station) {
+  const std::string& shape = station.string("shape");
+  try {
+    if (shape == "rectangular") return swe1d::CrossSection::rectangular(station.real("bottom_width"));
+    if (shape == "trapezoidal") {
+      const real slope = station.real("side_slope");
+      return swe1d::CrossSection::trapezoidal(station.real("bottom_width"), slope, slope);
+    }
+    const auto points = station.pairs("points");
+    std::vector<std::array<real, 2>> yz(points.begin(), points.end());
+    return swe1d::CrossSection::surveyed(std::move(yz));
+  } catch (const InputError& e) {
+    station.fail(shape == "surveyed" ? "points" : "shape", e.what());
+  }
+}
+
+std::unique_ptr<swe1d::ReachModel> build_reach_model(const io::Params& root) {
+  const std::vector<io::Params> reach_tables = root.table_array("reach");
+  if (reach_tables.empty()) return nullptr;
+  const io::Params physics = root.table("physics");
+  const io::Params neighbour = root.table("neighbour");
+  swe1d::Solver1DConfig config;
+  config.gravity = physics.real("gravity");
+  config.alpha = physics.real("alpha");
+  config.beta = physics.real("beta");
+  config.depth_by_summation = physics.string("depth_method") == "summation";
+  config.h_factor = physics.real("h_factor");
+  config.h_cap_factor = physics.real("h_cap_factor");
+  config.shock_switch = physics.real("shock_switch");
+  config.sort.every_steps = neighbour.integer("sort_every");
+  config.sort.skin_fraction = neighbour.real("skin");
+  config.sort.h_growth = neighbour.real("h_growth");
+
+  std::vector<swe1d::ReachSetup> setups;
+  for (const io::Params& table : reach_tables) {
+    const auto centreline_pairs = table.pairs("centreline");
+    std::vector<std::array<real, 2>> centreline(centreline_pairs.begin(), centreline_pairs.end());
+    if (centreline.size() < 2) table.fail("centreline", "needs at least 2 points");
+
+    // The deepest initial water sets the section tables' range (they extend vertically beyond).
+    real deepest = 0;
+    std::vector<swe1d::InitialPiece> pieces;
+    for (const io::Params& init : table.table_array("initial")) {
+      swe1d::InitialPiece piece;
+      piece.from = init.real("from");
+      piece.to = init.real("to");
+      if (!(piece.to > piece.from)) init.fail("to", "must be greater than 'from'");
+      const bool has_depth = init.was_given("depth"), has_level = init.was_given("level");
+      if (has_depth == has_level) init.fail("", "give exactly one of 'depth' and 'level'");
+      if (init.was_given("velocity") && init.was_given("discharge"))
+        init.fail("", "give at most one of 'velocity' and 'discharge'");
+      if (has_depth) piece.depth = init.real("depth");
+      else piece.level = init.real("level");
+      if (init.was_given("velocity")) piece.velocity = init.real("velocity");
+      if (init.was_given("discharge")) piece.discharge = init.real("discharge");
+      deepest = std::max(deepest, has_depth ? init.real("depth") : std::abs(init.real("level")));
+      pieces.push_back(piece);
+    }
+    std::vector<swe1d::StationSeries::Station> stations;
+    const std::vector<io::Params> station_tables = table.table_array("station");
+    if (station_tables.empty()) table.fail("", "needs at least one [[reach.station]] cross-section");
+    for (const io::Params& st : station_tables) {
+      if (!stations.empty() && !(st.real("s") > stations.back().chainage))
+        st.fail("s", "stations must be in increasing chainage");
+      stations.push_back({st.real("s"), section_from(st), st.real("invert")});
+    }
+    std::vector<swe1d::BedFeature> features;
+    for (const io::Params& bf : table.table_array("bed_feature")) {
+      const std::string& kind = bf.string("kind");
+      swe1d::BedFeature f;
+      f.kind = kind == "gaussian"         ? swe1d::BedFeature::Kind::gaussian
+               : kind == "step"           ? swe1d::BedFeature::Kind::step
+               : kind == "parabolic_bump" ? swe1d::BedFeature::Kind::parabolic_bump
+                                          : swe1d::BedFeature::Kind::bowl;
+      f.centre = bf.real("centre");
+      f.height = bf.real("height");
+      f.width = bf.real("width");
+      features.push_back(f);
+    }
+    swe1d::StationSeries sections(stations, std::max(real(4) * deepest, real(2)));
+    std::shared_ptr<swe1d::Reach> reach;
+    try {
+      reach = std::make_shared<swe1d::Reach>(table.string("name"), centreline, std::move(sections), features);
+    } catch (const InputError& e) {
+      table.fail("centreline", e.what());
+    }
+    swe1d::ReachSetup setup;
+    setup.reach = reach;
+    setup.manning = table.real("manning");
+    setup.initial = pieces;
+    setup.spacing = table.real("spacing");
+    setup.equal_mass = table.string("layout") == "equal_mass";
+    if (setup.spacing > 0.5 * reach->length()) table.fail("spacing", "is more than half the reach length");
+    setups.push_back(setup);
+  }
+  return std::make_unique<swe1d::ReachModel>(std::move(setups), config);
+}
+
+std::string time_tag(real t) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3) << t;
+  return out.str();
+}
+
+}  // namespace
+
+/// Gauges and profiles: where they sit, which model samples them, their open CSV files.
+struct Simulation::Probes {
+  struct Gauge {
+    std::string name;
+    const Model* model;
+    ProbePoint point;
+    std::ofstream file;
+  };
+  struct Profile {
+    std::string name;
+    const Model* model;
+    std::vector<ProbePoint> points;
+    std::vector<real> times;
+    std::size_t next = 0;
+  };
+  std::vector<Gauge> gauges;
+  std::vector<Profile> profiles;
+  std::filesystem::path folder;
+  real next_gauge_time = 0, gauge_interval = 0.1;
+
+  void sample_gauges(real time) {
+    for (Gauge& g : gauges) {
+      g.file << std::setprecision(10) << time;
+      for (real v : g.model->sample(g.point)) g.file << ',' << std::setprecision(10) << v;
+      g.file << '\n';
+    }
+  }
+  void flush() {
+    for (Gauge& g : gauges) g.file.flush();
+  }
+  /// Earliest pending profile time after `time`, or +inf.
+  real next_profile_time() const {
+    real t = std::numeric_limits<real>::infinity();
+    for (const Profile& p : profiles)
+      if (p.next < p.times.size()) t = std::min(t, p.times[p.next]);
+    return t;
+  }
+  void write_profiles_due(real time, real tolerance) {
+    for (Profile& p : profiles) {
+      while (p.next < p.times.size() && p.times[p.next] <= time + tolerance) {
+        const ProbeColumns cols = p.model->probe_columns();
+        std::ofstream out(folder / ("profile_" + p.name + "_t" + time_tag(p.times[p.next]) + ".csv"));
+        out << "s [m],x [m],y [m]";
+        for (std::size_t c = 0; c < cols.names.size(); ++c) out << ',' << cols.names[c] << " [" << cols.units[c] << ']';
+        out << "\n# time = " << std::setprecision(10) << time << " s\n";
+        for (const ProbePoint& point : p.points) {
+          out << std::setprecision(10) << point.s << ',' << point.x << ',' << point.y;
+          for (real v : p.model->sample(point)) out << ',' << std::setprecision(10) << v;
+          out << '\n';
+        }
+        ++p.next;
+      }
+    }
+  }
+};
+
+Simulation::Simulation(const io::CaseFile& case_file) : case_file_(case_file) {
+  const io::Params root = case_file_.root;
+  case_name_ = root.table("case").string("name");
+  if (case_name_.empty() || case_name_.find('/') != std::string::npos)
+    root.table("case").fail("name", "must be a non-empty name without '/'");
+  if (auto reaches = build_reach_model(root)) models_.push_back(std::move(reaches));
+  if (models_.empty()) root.fail("", "the case has no model: add at least one [[reach]]");
+  // Probe definitions are checked here too, so `sphswe check` catches them.
+  for (const io::Params& g : root.table_array("gauge")) {
+    if (g.string("reach").empty()) g.fail("reach", "2D gauges need a 2D region; give the reach of a 1D gauge");
+    auto* reaches = dynamic_cast<const swe1d::ReachModel*>(models_.front().get());
+    try {
+      const std::size_t r = reaches->reach_index(g.string("reach"));
+      if (g.real("s") < 0 || g.real("s") > reaches->reach(r).length()) g.fail("s", "is outside the reach");
+    } catch (const InputError& e) {
+      if (std::string(e.what()).find("no reach") != std::string::npos) g.fail("reach", e.what());
+      throw;
+    }
+  }
+  for (const io::Params& p : root.table_array("profile")) {
+    if (p.string("reach").empty()) p.fail("reach", "2D profiles need a 2D region; give the reach of a 1D profile");
+    auto* reaches = dynamic_cast<const swe1d::ReachModel*>(models_.front().get());
+    try {
+      reaches->reach_index(p.string("reach"));
+    } catch (const InputError& e) {
+      p.fail("reach", e.what());
+    }
+    for (real t : p.reals("times"))
+      if (t < 0) p.fail("times", "times must be >= 0");
+  }
+}
+
+Simulation::~Simulation() = default;
+
+std::string Simulation::describe() const {
+  std::ostringstream out;
+  for (const auto& m : models_)
+    out << m->key() << ": " << m->store().size() << " particles, volume " << std::setprecision(12)
+        << m->stored_volume() << " m^3\n";
+  return out.str();
+}
+
+void Simulation::build_graph() {
+  // One step: neighbours -> predict -> [couple] -> rates_mid -> correct -> [couple] -> rates_end.
+  // Stages of different models share no fields, so the graph lets them run side by side.
+  // The coupler nodes exchange interface states (issue: 1D-2D coupler); with no interface
+  // they are empty and cost one task each.
+  auto coupler = [](const char* name) {
+    return StageSpec{name, {"1d.state", "2d.state"}, {"interface"}, [] {}};
+  };
+  for (StepPhase phase : {StepPhase::neighbours, StepPhase::predict, StepPhase::rates_mid, StepPhase::correct,
+                          StepPhase::rates_end}) {
+    for (auto& m : models_) graph_.add_stage(m->stage(phase, context_));
+    if (phase == StepPhase::predict) graph_.add_stage(coupler("couple_mid"));
+    if (phase == StepPhase::correct) graph_.add_stage(coupler("couple_end"));
+  }
+  graph_.build();
+  graph_built_ = true;
+}
+
+std::string Simulation::describe_stage_graph() {
+  if (!graph_built_) build_graph();
+  return graph_.describe();
+}
+
+RunSummary Simulation::run(const RunOptions& options) {
+  const io::Params root = case_file_.root;
+  const io::Params time_table = root.table("time");
+  const real t_end = time_table.real("end");
+  const real cfl = time_table.real("cfl");
+  const real output_interval = time_table.real("output_interval");
+  const std::int64_t max_steps = time_table.integer("max_steps");
+  const real min_dt = time_table.real("min_dt");
+  const bool write_frames = root.table("output").boolean("frames");
+  const real tolerance = 1e-9 * std::max(t_end, real(1));
+
+  const std::filesystem::path out_dir = options.out_dir.empty() ? std::filesystem::path("out") / case_name_ : options.out_dir;
+  std::filesystem::create_directories(out_dir / "probes");
+  // A summary from an earlier run must not stand for this one until it succeeds.
+  std::filesystem::remove(out_dir / "summary.json");
+
+  std::vector<const Model*> model_view;
+  std::size_t particles_1d = 0, particles_2d = 0;
+  for (auto& m : models_) {
+    m->initialise();
+    model_view.push_back(m.get());
+  }
+  auto count_particles = [&] {
+    particles_1d = particles_2d = 0;
+    for (auto& m : models_) (m->key() == "1d" ? particles_1d : particles_2d) += m->store().size();
+  };
+  count_particles();
+  if (!graph_built_) build_graph();
+
+  // Probes.
+  Probes probes;
+  probes.folder = out_dir / "probes";
+  probes.gauge_interval = root.table("output").real("gauge_interval");
+  auto* reaches = dynamic_cast<const swe1d::ReachModel*>(models_.front().get());
+  for (const io::Params& g : root.table_array("gauge")) {
+    Probes::Gauge gauge{g.string("name"), reaches, {g.string("reach"), g.real("s"), 0, 0}, {}};
+    const auto xy = reaches->reach(reaches->reach_index(gauge.point.reach)).position(gauge.point.s);
+    gauge.point.x = xy[0];
+    gauge.point.y = xy[1];
+    gauge.file.open(probes.folder / ("gauge_" + gauge.name + ".csv"));
+    const ProbeColumns cols = reaches->probe_columns();
+    gauge.file << "time [s]";
+    for (std::size_t c = 0; c < cols.names.size(); ++c) gauge.file << ',' << cols.names[c] << " [" << cols.units[c] << ']';
+    gauge.file << "\n# reach " << gauge.point.reach << ", s = " << gauge.point.s << " m, x = " << xy[0]
+               << " m, y = " << xy[1] << " m\n";
+    probes.gauges.push_back(std::move(gauge));
+  }
+  for (const io::Params& p : root.table_array("profile")) {
+    Probes::Profile profile{p.string("name"), reaches, {}, p.reals("times"), 0};
+    std::sort(profile.times.begin(), profile.times.end());
+    const swe1d::Reach& reach = reaches->reach(reaches->reach_index(p.string("reach")));
+    const real from = p.real("from"), to = p.real("to") < 0 ? reach.length() : p.real("to");
+    const auto samples = static_cast<std::size_t>(p.integer("samples"));
+    for (std::size_t k = 0; k < samples; ++k) {
+      const real s = from + (to - from) * static_cast<real>(k) / static_cast<real>(samples - 1);
+      const auto xy = reach.position(s);
+      profile.points.push_back({reach.name(), s, xy[0], xy[1]});
+    }
+    probes.profiles.push_back(std::move(profile));
+  }
+
+  ResultWriter writer(out_dir, case_name_, case_file_.resolved_key_values(), case_file_.resolved_toml());
+  VolumeLedger ledger;
+  ProgressReporter progress(t_end, options.quiet);
+
+  std::vector<const ParticleStore*> sets;
+  auto write_output = [&](real t, std::int64_t step) {
+    for (auto& m : models_) m->refresh_output_fields();
+    if (write_frames) {
+      sets.clear();
+      for (auto& m : models_) sets.push_back(&m->store());
+      writer.write_frame(t, step, sets);
+    }
+    ledger.record(t, model_view);
+    ledger.write_csv(out_dir / "ledger.csv");
+    probes.flush();
+  };
+
+  real t = 0;
+  std::int64_t steps = 0;
+  std::int64_t particle_steps = 0;
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto wall_seconds = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+  auto write_summary = [&](const std::string& status, const std::string& message) {
+    JsonObject summary;
+    const double wall = wall_seconds();
+    count_particles();
+    summary.set("case", case_name_);
+    summary.set("status", status);
+    if (!message.empty()) summary.set("message", message);
+    summary.set("particles_1d", static_cast<std::int64_t>(particles_1d));
+    summary.set("particles_2d", static_cast<std::int64_t>(particles_2d));
+    summary.set("steps", steps);
+    summary.set("simulated_time_s", t);
+    summary.set("wall_time_s", wall);
+    summary.set("particle_steps_per_s", wall > 0 ? static_cast<double>(particle_steps) / wall : 0.0);
+    summary.set("threads", static_cast<std::int64_t>(
+                               tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+    summary.set("xsimd_arch", simd_arch_name());
+    const auto& rows = ledger.rows();
+    summary.set("final_volume_error", rows.empty() ? 0.0 : rows.back().relative_closure);
+    summary.set("worst_volume_error", ledger.worst_relative_closure());
+    summary.set("sphswe_version", SPHSWE_VERSION);
+    summary.write_atomically(out_dir / "summary.json");
+  };
+
+  real next_output = output_interval;
+  try {
+    for (auto& m : models_) m->check_health(t);
+    probes.sample_gauges(t);
+    probes.next_gauge_time = probes.gauge_interval;
+    probes.write_profiles_due(t, tolerance);
+    write_output(t, 0);
+    while (t < t_end - tolerance) {
+      if (steps >= max_steps)
+        throw NumericalFailure("stopped after time.max_steps = " + std::to_string(max_steps) + " steps at t = " +
+                               std::to_string(t) + " s");
+      real dt = std::numeric_limits<real>::infinity();
+      const Model* limiting = nullptr;
+      for (auto& m : models_) {
+        const real model_dt = m->stable_dt(cfl);
+        if (model_dt < dt) {
+          dt = model_dt;
+          limiting = m.get();
+        }
+      }
+      if (!(dt >= min_dt)) {
+        std::ostringstream msg;
+        msg << "time-step collapse at t = " << t << " s: stable dt = " << dt << " s < time.min_dt = " << min_dt
+            << " s; " << (limiting ? limiting->describe_limiting_particle(cfl) : std::string("no particle"));
+        throw NumericalFailure(msg.str());
+      }
+      // Land exactly on output, profile and end times.
+      const real next_event = std::min({next_output, probes.next_profile_time(), t_end});
+      if (t + dt > next_event - tolerance) dt = next_event - t;
+      else if (t + 1.5 * dt > next_event) dt = 0.5 * (next_event - t);  // avoid a sliver step
+      context_.time = t;
+      context_.dt = dt;
+      graph_.run();
+      t += dt;
+      ++steps;
+      for (auto& m : models_) {
+        particle_steps += static_cast<std::int64_t>(m->store().size());
+        m->check_health(t);
+      }
+      if (t >= probes.next_gauge_time - tolerance) {
+        probes.sample_gauges(t);
+        while (probes.next_gauge_time <= t + tolerance) probes.next_gauge_time += probes.gauge_interval;
+      }
+      probes.write_profiles_due(t, tolerance);
+      if (t >= next_output - tolerance || t >= t_end - tolerance) {
+        write_output(t, steps);
+        while (next_output <= t + tolerance) next_output += output_interval;
+      }
+      progress.update(t, steps);
+    }
+    progress.finish(t, steps);
+  } catch (const NumericalFailure& failure) {
+    progress.break_line();
+    // Keep what was computed: the ledger and probes so far, and a summary saying it failed.
+    try {
+      ledger.record(t, model_view);
+      ledger.write_csv(out_dir / "ledger.csv");
+      probes.flush();
+      write_summary("numerical_failure", failure.what());
+    } catch (...) {
+    }
+    throw;
+  }
+  writer.close();
+  write_summary("completed", "");
+  RunSummary summary;
+  summary.status = "completed";
+  summary.steps = steps;
+  summary.simulated_time = t;
+  summary.wall_seconds = wall_seconds();
+  summary.worst_relative_closure = ledger.worst_relative_closure();
+  count_particles();
+  summary.particles_1d = particles_1d;
+  summary.particles_2d = particles_2d;
+  return summary;
+}
+
+}  // namespace sphswe::sim

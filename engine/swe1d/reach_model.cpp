@@ -1,0 +1,711 @@
+#include "sphswe/swe1d/reach_model.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "sphswe/core/error.hpp"
+#include "sphswe/neighbour/traversal.hpp"
+#include "sphswe/sph/wendland_kernel.hpp"
+
+namespace sphswe::swe1d {
+namespace {
+
+using Kernel = WendlandC2<1>;
+
+FieldRegistry make_registry() {
+  FieldRegistry r;
+  auto hot = [&](const char* name, const char* units, const char* what, real pad = 0, bool out = false) {
+    return r.add({name, units, what, FieldAccess::hot, pad, out});
+  };
+  auto cold = [&](const char* name, const char* units, const char* what, real pad = 0, bool out = false) {
+    return r.add({name, units, what, FieldAccess::cold, pad, out});
+  };
+  // Order matters only for readability; FieldIds are looked up by name below.
+  hot("sg", "m", "global chainage (reach offset + s), the neighbour-search coordinate", 1e30);
+  hot("h", "m", "smoothing length", 1, true);
+  hot("m", "m^3", "water volume carried by the particle (constant)", 0, true);
+  hot("u", "m/s", "velocity along the reach");
+  hot("A", "m^2", "wetted cross-section area", 1);
+  hot("level", "m", "water-surface level d + zb", 0, true);
+  hot("c", "m/s", "celerity sqrt(g A / B)");
+  hot("omega", "1", "grad-h correction factor Omega", 1);
+  hot("phi", "1", "compression switch: weight of the conservative pressure form");
+  hot("pa2", "m^2/s^2/m^3", "g I1 / (Omega A^2), the conservative pressure term");
+  hot("inv_l", "1", "inverse of the gradient renormalisation sum", 1);
+  hot("zb", "m", "bed elevation", 0, true);
+  hot("B", "m", "top width", 1, true);
+  cold("s", "m", "chainage along the reach", 0, true);
+  cold("x", "m", "centreline x at the particle's chainage", 0, true);
+  cold("y", "m", "centreline y at the particle's chainage", 0, true);
+  cold("d", "m", "depth above the bed", 0, true);
+  cold("Q", "m^3/s", "discharge A u", 0, true);
+  cold("reach", "1", "index of the reach (order of [[reach]] in the case file)", 0, true);
+  cold("sg0", "m", "global chainage at the start of the step");
+  cold("u0", "m/s", "velocity at the start of the step");
+  cold("A0", "m^2", "area at the start of the step", 1);
+  cold("dudt", "m/s^2", "velocity rate");
+  cold("dAdt", "m^2/s", "area rate");
+  cold("blend_k", "1", "cross-section station below the particle");
+  cold("blend_t", "1", "weight of the next station");
+  cold("radius", "m", "hydraulic radius A / P", 1);
+  cold("manning", "s/m^(1/3)", "Manning n of the particle's reach");
+  // The HDF5 output names the velocity u and the area A: flag them as output too.
+  return r;
+}
+
+}  // namespace
+
+ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
+    : reaches_(std::move(reaches)), config_(config), store_("particles1d", [] {
+        FieldRegistry r = make_registry();
+        return r;
+      }()),
+      search_(1, config.sort) {
+  const FieldRegistry& reg = store_.registry();
+  f_ = Fields{reg.require("sg"),  reg.require("h"),     reg.require("m"),     reg.require("u"),      reg.require("A"),
+              reg.require("level"), reg.require("c"),   reg.require("omega"), reg.require("phi"),    reg.require("pa2"),
+              reg.require("inv_l"), reg.require("zb"),  reg.require("B"),     reg.require("s"),      reg.require("x"),
+              reg.require("y"),   reg.require("d"),     reg.require("Q"),     reg.require("reach"),  reg.require("sg0"),
+              reg.require("u0"),  reg.require("A0"),    reg.require("dudt"),  reg.require("dAdt"),   reg.require("blend_k"),
+              reg.require("blend_t"), reg.require("radius"), reg.require("manning")};
+  if (reaches_.empty()) throw InputError("1D model: no reach");
+  for (std::size_t r = 0; r < reaches_.size(); ++r) {
+    for (std::size_t q = 0; q < r; ++q)
+      if (reaches_[q].reach->name() == reaches_[r].reach->name())
+        throw InputError("two reaches are named '" + reaches_[r].reach->name() + "'");
+  }
+  offset_.assign(reaches_.size(), 0);
+  for (std::size_t r = 0; r < reaches_.size(); ++r) place_particles(r);
+
+  // Largest initial h sets the cap; reaches are then laid out along one global axis with
+  // gaps wider than any cell, so the 1D grid never mixes reaches.
+  real h_max = 0;
+  for (std::size_t i = 0; i < store_.size(); ++i) h_max = std::max(h_max, store_.data(f_.h)[i]);
+  if (!(h_max > 0)) throw InputError("1D model: the initial state has no water (no particles)");
+  h_cap_ = config_.h_cap_factor * h_max;
+  search_ = NeighbourSearch(1, SortPolicy{config_.sort.every_steps, config_.sort.skin_fraction, h_cap_,
+                                          config_.sort.h_growth});
+  const real gap = 8 * h_cap_ / (1 - config_.sort.skin_fraction) + 1;
+  real next = 0;
+  for (std::size_t r = 0; r < reaches_.size(); ++r) {
+    offset_[r] = next;
+    next += reaches_[r].reach->length() + gap;
+  }
+  for (std::size_t i = 0; i < store_.size(); ++i)
+    store_.data(f_.sg)[i] = offset_[reach_of(i)] + store_.data(f_.s)[i];
+}
+
+std::size_t ReachModel::reach_index(const std::string& name) const {
+  for (std::size_t r = 0; r < reaches_.size(); ++r)
+    if (reaches_[r].reach->name() == name) return r;
+  throw InputError("no reach named '" + name + "'");
+}
+
+void ReachModel::place_particles(std::size_t r) {
+  const ReachSetup& setup = reaches_[r];
+  const Reach& reach = *setup.reach;
+  const StationSeries& sections = reach.sections();
+  const real length = reach.length();
+  // Initial area and velocity at s from the pieces (last piece covering s wins; none: dry).
+  auto state_at = [&](real s, real& area, real& velocity) {
+    area = 0;
+    velocity = 0;
+    for (const InitialPiece& p : setup.initial) {
+      if (!(s >= p.from && s < p.to)) continue;
+      const SectionBlend blend = sections.blend_at(s);
+      const real zb = reach.bed(blend, s);
+      const real d = p.depth ? *p.depth : std::max(real(0), *p.level - zb);
+      area = d > 0 ? sections.area(blend, d) : 0;
+      velocity = p.velocity ? *p.velocity : (area > 0 && p.discharge ? *p.discharge / area : 0);
+    }
+  };
+  // Cumulative volume M(s) = int A ds on a fine uniform grid (trapezoid rule, with the
+  // sample points offset so a discontinuity between pieces is resolved to the grid step).
+  const std::size_t samples = std::max<std::size_t>(20000, static_cast<std::size_t>(20 * length / setup.spacing));
+  const real ds = length / static_cast<real>(samples);
+  std::vector<real> cumulative(samples + 1, 0);
+  real area_max = 0;
+  for (std::size_t k = 0; k < samples; ++k) {
+    real a, v;
+    state_at((static_cast<real>(k) + 0.5) * ds, a, v);  // midpoint rule per sub-interval
+    cumulative[k + 1] = cumulative[k] + a * ds;
+    area_max = std::max(area_max, a);
+  }
+  const real total = cumulative.back();
+  if (!(total > 0)) return;  // a dry reach
+  // Equal mass: m = A_max * spacing, particles at the volume centroids of equal-volume
+  // segments. Uniform: one particle per spacing, carrying the segment's volume.
+  std::vector<std::pair<real, real>> placed;  // (s, volume)
+  auto s_of_volume = [&](real target) {
+    auto it = std::lower_bound(cumulative.begin(), cumulative.end(), target);
+    const std::size_t k = std::clamp<std::size_t>(static_cast<std::size_t>(it - cumulative.begin()), 1, samples);
+    const real m0 = cumulative[k - 1], m1 = cumulative[k];
+    const real t = m1 > m0 ? (target - m0) / (m1 - m0) : 0.5;
+    return (static_cast<real>(k - 1) + t) * ds;
+  };
+  if (setup.equal_mass) {
+    const real m_target = area_max * setup.spacing;
+    const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(total / m_target)));
+    const real m = total / static_cast<real>(n);
+    for (std::size_t k = 0; k < n; ++k) placed.emplace_back(s_of_volume((static_cast<real>(k) + 0.5) * m), m);
+  } else {
+    const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(length / setup.spacing)));
+    const real dx = length / static_cast<real>(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const real a = static_cast<real>(k) * dx, b = a + dx;
+      const auto at = [&](real s) {
+        const real pos = std::clamp(s / ds, real(0), static_cast<real>(samples));
+        const std::size_t q = std::min<std::size_t>(static_cast<std::size_t>(pos), samples - 1);
+        return cumulative[q] + (pos - static_cast<real>(q)) * (cumulative[q + 1] - cumulative[q]);
+      };
+      const real volume = at(b) - at(a);
+      if (volume > 1e-12 * total) placed.emplace_back(0.5 * (a + b), volume);
+    }
+  }
+  const std::size_t first = store_.append(placed.size());
+  for (std::size_t k = 0; k < placed.size(); ++k) {
+    const std::size_t i = first + k;
+    const real s = placed[k].first;
+    real a, v;
+    state_at(s, a, v);
+    if (!(a > 0)) {  // the centroid fell on a dry spot inside the segment: take the segment mean
+      a = placed[k].second / setup.spacing;
+    }
+    store_.data(f_.s)[i] = s;
+    store_.data(f_.m)[i] = placed[k].second;
+    store_.data(f_.A)[i] = a;
+    store_.data(f_.u)[i] = v;
+    store_.data(f_.reach)[i] = static_cast<real>(r);
+    store_.data(f_.manning)[i] = setup.manning;
+    store_.data(f_.h)[i] = config_.h_factor * placed[k].second / a;
+    store_.data(f_.omega)[i] = 1;
+    store_.data(f_.inv_l)[i] = 1;
+  }
+}
+
+real ReachModel::wall_position(std::size_t r, bool upstream) const noexcept {
+  return offset_[r] + (upstream ? 0 : reaches_[r].reach->length());
+}
+
+IndexRange ReachModel::wall_zone(std::size_t r, bool upstream) const noexcept {
+  // Particles within two cells of the wall: a superset of those within a kernel support.
+  const CellGrid& grid = search_.grid();
+  const real wall = wall_position(r, upstream);
+  const real reach_width = 2 * grid.cell_size();
+  const real lo = upstream ? wall : wall - reach_width;
+  const real hi = upstream ? wall + reach_width : wall;
+  std::int64_t c_lo, c_hi, unused;
+  grid.cell_coordinates(lo, 0, c_lo, unused);
+  grid.cell_coordinates(hi, 0, c_hi, unused);
+  c_lo = std::max<std::int64_t>(c_lo, 0);
+  if (c_hi < c_lo) return {0, 0};
+  return grid.particles_in_key_range(static_cast<std::uint64_t>(c_lo), static_cast<std::uint64_t>(c_hi));
+}
+
+void ReachModel::update_neighbours(real lookahead) {
+  search_.update(store_, f_.sg, f_.sg, f_.h, lookahead);
+}
+
+void ReachModel::derive_particle_state() {
+  // Per particle: section blend, bed, depth from area, width, level, celerity, h.
+  const real g = config_.gravity;
+  const real h_limit = std::min(h_cap_, search_.h_limit());
+  const std::size_t n = store_.size();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t r = reach_of(i);
+      const Reach& reach = *reaches_[r].reach;
+      const StationSeries& sections = reach.sections();
+      const real s = store_.data(f_.sg)[i] - offset_[r];
+      const SectionBlend blend = sections.blend_at(s);
+      const real A = store_.data(f_.A)[i];
+      const real d = sections.depth_of_area(blend, A);
+      const real B = std::max(sections.top_width(blend, d), real(1e-12));
+      const real zb = reach.bed(blend, s);
+      store_.data(f_.s)[i] = s;
+      store_.data(f_.blend_k)[i] = static_cast<real>(blend.k);
+      store_.data(f_.blend_t)[i] = blend.t;
+      store_.data(f_.d)[i] = d;
+      store_.data(f_.B)[i] = B;
+      store_.data(f_.zb)[i] = zb;
+      store_.data(f_.level)[i] = zb + d;
+      store_.data(f_.c)[i] = std::sqrt(g * A / B);
+      store_.data(f_.radius)[i] = sections.hydraulic_radius(blend, d);
+      if (!config_.depth_by_summation)
+        store_.data(f_.h)[i] = std::min(config_.h_factor * store_.data(f_.m)[i] / A, h_limit);
+    }
+  });
+}
+
+namespace {
+
+/// Broadcast state of particle i for the pair loops.
+template <class T>
+struct ParticleI {
+  T s, u, A, h, inv_h, c, level, zb, pa2, phi, B, inv_l;
+};
+
+template <class T>
+struct MomentSums {
+  T dwdh = T(0), l = T(0), div = T(0), w = T(0);
+};
+
+/// Pass 1 pair body: grad-h sum, gradient renormalisation, velocity divergence, area sum.
+template <class T, class Mask>
+inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& sj, const T& uj, const T& mj,
+                        const T& Aj, const Mask& lanes) {
+  const T r = i.s - sj;
+  const T ar = xsimd::abs(r);
+  const T F = Kernel::gradient_factor(ar, i.inv_h);
+  const T Vj = mj / Aj;
+  acc.dwdh += select(lanes, mj * Kernel::h_derivative(ar, i.inv_h), T(0));
+  acc.l -= select(lanes, Vj * r * r * F, T(0));
+  acc.div += select(lanes, Vj * (uj - i.u) * r * F, T(0));
+  acc.w += select(lanes, mj * Kernel::value(ar, i.inv_h), T(0));
+}
+
+template <class T>
+struct RateSums {
+  T dA = T(0), diffusion = T(0), du = T(0);
+};
+
+/// Pass 2 pair body: continuity, level diffusion, hybrid pressure, bed, viscosity.
+template <class T, class Mask>
+inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, const T& uj, const T& mj, const T& Aj,
+                      const T& hj, const T& cj, const T& levelj, const T& zbj, const T& pa2j, const T& phij,
+                      const T& Bj, real g, real alpha, real beta, const Mask& lanes) {
+  const T r = i.s - sj;
+  const T ar = xsimd::abs(r);
+  const T inv_hj = T(1) / hj;
+  const T Fi = Kernel::gradient_factor(ar, i.inv_h);
+  const T Fj = Kernel::gradient_factor(ar, inv_hj);
+  const T h_ij = T(0.5) * (i.h + hj);
+  const T c_ij = T(0.5) * (i.c + cj);
+  const T A_ij = T(0.5) * (i.A + Aj);
+  const T Fij = Kernel::gradient_factor(ar, T(1) / h_ij);
+  const T Vj = mj / Aj;
+  const T uij = i.u - uj;
+
+  const T continuity = mj * uij * r * Fi;
+  // Level diffusion, Laplacian in Brookshaw's form: 2 sum V_j (psi_i - psi_j) F_ij.
+  const T diffusion = T(2 * beta) * h_ij * c_ij * Vj * T(0.5) * (i.B + Bj) * (i.level - levelj) * Fij;
+
+  const T grad_w = r * Fi * i.inv_l;  // renormalised gradient weight
+  const T level_difference = T(-g) * Vj * (levelj - i.level) * grad_w;
+  const T conservative = -mj * (i.pa2 * r * Fi + pa2j * r * Fj) - T(g) * Vj * (zbj - i.zb) * grad_w;
+  const T phi = xsimd::max(i.phi, phij);
+  T du = (T(1) - phi) * level_difference + phi * conservative;
+
+  const T approach = uij * r;
+  const T mu = h_ij * approach / (r * r + T(0.01) * h_ij * h_ij);
+  const T viscous = select(approach < T(0), T(alpha) * c_ij * mu / A_ij * mj * r * Fij, T(0));
+  du += viscous;
+
+  acc.dA += select(lanes, continuity, T(0));
+  acc.diffusion += select(lanes, diffusion, T(0));
+  acc.du += select(lanes, du, T(0));
+}
+
+template <class T>
+inline real horizontal_sum(const T& v) {
+  if constexpr (std::is_same_v<T, real>) return v;
+  else return xsimd::hadd(v);
+}
+
+}  // namespace
+
+void ReachModel::pass_kernel_moments() {
+  const real* sg = store_.data(f_.sg);
+  const real* u = store_.data(f_.u);
+  const real* m = store_.data(f_.m);
+  const real* A = store_.data(f_.A);
+  const real* h = store_.data(f_.h);
+  const real g = config_.gravity;
+  const real h_limit = std::min(h_cap_, search_.h_limit());
+  std::vector<MomentSums<real>> ghost(store_.size());
+  // Mirror ghosts at walls (scalar: only a few particles).
+  for (std::size_t r = 0; r < reaches_.size(); ++r)
+    for (bool upstream : {true, false}) {
+      const IndexRange zone = wall_zone(r, upstream);
+      const real wall = wall_position(r, upstream);
+      for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
+        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, 0, 0, 0, 0, 0, 1};
+        for (ParticleIndex j = zone.begin; j < zone.end; ++j)
+          moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], true);
+      }
+    }
+  parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
+    using T = real_batch;
+    const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(0), T(0), T(0), T(0), T(0), T(1)};
+    MomentSums<T> acc;
+    for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
+      moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), lanes);
+    });
+    const real dwdh = horizontal_sum(acc.dwdh) + ghost[i].dwdh;
+    const real l = horizontal_sum(acc.l) + ghost[i].l;
+    const real div = horizontal_sum(acc.div) + ghost[i].div;
+    const real capped = h[i] >= h_limit * (1 - 1e-12);
+    // Omega_i = 1 - (dh/dA) sum m_j dW/dh with h = h_factor m / A, so dh/dA = -h / A (1D).
+    real omega = capped ? 1 : 1 + (h[i] / A[i]) * dwdh;
+    omega = std::clamp(omega, real(0.25), real(4));
+    const real inv_l = l > 0.25 ? 1 / l : 4;
+    const real div_u = div * inv_l;
+    const real c = store_.data(f_.c)[i];
+    const real phi = std::clamp(-h[i] * div_u / (config_.shock_switch * std::max(c, real(1e-12))), real(0), real(1));
+    const std::size_t reach = reach_of(i);
+    const StationSeries& sections = reaches_[reach].reach->sections();
+    const SectionBlend blend{static_cast<std::uint32_t>(store_.data(f_.blend_k)[i]), store_.data(f_.blend_t)[i]};
+    const real thrust = sections.thrust(blend, store_.data(f_.d)[i]);
+    store_.data(f_.omega)[i] = omega;
+    store_.data(f_.inv_l)[i] = inv_l;
+    store_.data(f_.phi)[i] = phi;
+    store_.data(f_.pa2)[i] = g * thrust / (omega * A[i] * A[i]);
+  });
+}
+
+void ReachModel::pass_rates() {
+  const real* sg = store_.data(f_.sg);
+  const real* u = store_.data(f_.u);
+  const real* m = store_.data(f_.m);
+  const real* A = store_.data(f_.A);
+  const real* h = store_.data(f_.h);
+  const real* c = store_.data(f_.c);
+  const real* level = store_.data(f_.level);
+  const real* zb = store_.data(f_.zb);
+  const real* pa2 = store_.data(f_.pa2);
+  const real* phi = store_.data(f_.phi);
+  const real* B = store_.data(f_.B);
+  const real* omega = store_.data(f_.omega);
+  const real* inv_l = store_.data(f_.inv_l);
+  real* dAdt = store_.data(f_.dAdt);
+  real* dudt = store_.data(f_.dudt);
+  const real g = config_.gravity, alpha = config_.alpha, beta = config_.beta;
+  auto particle_i = [&](auto tag, std::size_t i) {
+    using T = decltype(tag);
+    return ParticleI<T>{T(sg[i]), T(u[i]),   T(A[i]),     T(h[i]),   T(1 / h[i]), T(c[i]),
+                        T(level[i]), T(zb[i]), T(pa2[i]), T(phi[i]), T(B[i]),     T(inv_l[i])};
+  };
+  std::vector<RateSums<real>> ghost(store_.size());
+  for (std::size_t r = 0; r < reaches_.size(); ++r)
+    for (bool upstream : {true, false}) {
+      const IndexRange zone = wall_zone(r, upstream);
+      const real wall = wall_position(r, upstream);
+      for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
+        const ParticleI<real> pi = particle_i(real{}, i);
+        for (ParticleIndex j = zone.begin; j < zone.end; ++j)
+          rate_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], pa2[j], phi[j],
+                    B[j], g, alpha, beta, true);
+      }
+    }
+  parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
+    using T = real_batch;
+    const ParticleI<T> pi = particle_i(T{}, i);
+    RateSums<T> acc;
+    for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
+      rate_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
+                load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(pa2, j), load_at<T>(phi, j),
+                load_at<T>(B, j), g, alpha, beta, lanes);
+    });
+    const real continuity = horizontal_sum(acc.dA) + ghost[i].dA;
+    const real diffusion = horizontal_sum(acc.diffusion) + ghost[i].diffusion;
+    dAdt[i] = continuity / omega[i] + diffusion;
+    dudt[i] = horizontal_sum(acc.du) + ghost[i].du;
+  });
+}
+
+void ReachModel::summation_area() {
+  // A_i = sum_j m_j W(s_ij, h_i) with h_i = h_factor m_i / A_i: Newton on h_i.
+  const real* sg = store_.data(f_.sg);
+  const real* m = store_.data(f_.m);
+  real* A = store_.data(f_.A);
+  real* h = store_.data(f_.h);
+  const real h_limit = std::min(h_cap_, search_.h_limit());
+  const real eta = config_.h_factor;
+  const std::size_t n = store_.size();
+  std::vector<std::uint8_t> converged(n, 0);
+  for (int iteration = 0; iteration < config_.summation_iterations; ++iteration) {
+    std::vector<real> sum(n, 0), dsum(n, 0);
+    for (std::size_t r = 0; r < reaches_.size(); ++r)
+      for (bool upstream : {true, false}) {
+        const IndexRange zone = wall_zone(r, upstream);
+        const real wall = wall_position(r, upstream);
+        for (ParticleIndex i = zone.begin; i < zone.end; ++i)
+          for (ParticleIndex j = zone.begin; j < zone.end; ++j) {
+            const real ar = std::abs(sg[i] - (2 * wall - sg[j]));
+            sum[i] += m[j] * Kernel::value(ar, 1 / h[i]);
+            dsum[i] += m[j] * Kernel::h_derivative(ar, 1 / h[i]);
+          }
+      }
+    std::atomic<std::size_t> remaining{0};
+    parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
+      if (converged[i]) return;
+      real w = sum[i], dw = dsum[i];
+      const real inv_h = 1 / h[i];
+      for_each_candidate<real>(candidates, [&](std::size_t j, bool) {
+        const real ar = std::abs(sg[i] - sg[j]);
+        w += m[j] * Kernel::value(ar, inv_h);
+        dw += m[j] * Kernel::h_derivative(ar, inv_h);
+      });
+      // f(h) = w(h) - eta m / h; f'(h) = dw/dh + eta m / h^2.
+      const real f = w - eta * m[i] / h[i];
+      const real df = dw + eta * m[i] / (h[i] * h[i]);
+      real h_new = h[i] - f / df;
+      h_new = std::clamp(h_new, 0.5 * h[i], 2 * h[i]);
+      bool capped = false;
+      if (h_new >= h_limit) {
+        h_new = h_limit;
+        capped = true;
+      }
+      const bool done = std::abs(h_new - h[i]) <= config_.summation_tolerance * h[i] || capped;
+      h[i] = h_new;
+      A[i] = capped ? w : eta * m[i] / h_new;
+      if (done) converged[i] = 1;
+      else remaining.fetch_add(1, std::memory_order_relaxed);
+    });
+    if (remaining.load() == 0) break;
+  }
+  // Final area from the converged h (summation at the final h).
+  std::vector<real> sum(n, 0);
+  for (std::size_t r = 0; r < reaches_.size(); ++r)
+    for (bool upstream : {true, false}) {
+      const IndexRange zone = wall_zone(r, upstream);
+      const real wall = wall_position(r, upstream);
+      for (ParticleIndex i = zone.begin; i < zone.end; ++i)
+        for (ParticleIndex j = zone.begin; j < zone.end; ++j)
+          sum[i] += m[j] * Kernel::value(std::abs(sg[i] - (2 * wall - sg[j])), 1 / h[i]);
+    }
+  parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
+    real w = sum[i];
+    const real inv_h = 1 / h[i];
+    for_each_candidate<real>(candidates, [&](std::size_t j, bool) { w += m[j] * Kernel::value(std::abs(sg[i] - sg[j]), inv_h); });
+    A[i] = w;
+  });
+}
+
+void ReachModel::compute_rates() {
+  if (config_.depth_by_summation) summation_area();
+  derive_particle_state();
+  pass_kernel_moments();
+  pass_rates();
+}
+
+void ReachModel::initialise() {
+  search_.request_resort();
+  update_neighbours(0);
+  compute_rates();
+}
+
+void ReachModel::predict(real dt) {
+  const std::size_t n = store_.size();
+  const real half = 0.5 * dt;
+  real *sg = store_.data(f_.sg), *u = store_.data(f_.u), *A = store_.data(f_.A);
+  real *sg0 = store_.data(f_.sg0), *u0 = store_.data(f_.u0), *A0 = store_.data(f_.A0);
+  const real *dudt = store_.data(f_.dudt), *dAdt = store_.data(f_.dAdt);
+  const real *n_manning = store_.data(f_.manning), *radius = store_.data(f_.radius);
+  const real g = config_.gravity;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      sg0[i] = sg[i];
+      u0[i] = u[i];
+      A0[i] = A[i];
+      sg[i] = sg0[i] + half * u0[i];
+      const real friction = g * n_manning[i] * n_manning[i] * std::abs(u0[i]) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
+      u[i] = (u0[i] + half * dudt[i]) / (1 + half * friction);
+      if (!config_.depth_by_summation) A[i] = A0[i] * std::exp(half * dAdt[i] / A0[i]);
+    }
+  });
+  reflect_at_walls();
+}
+
+void ReachModel::correct(real dt) {
+  const std::size_t n = store_.size();
+  real *sg = store_.data(f_.sg), *u = store_.data(f_.u), *A = store_.data(f_.A);
+  const real *sg0 = store_.data(f_.sg0), *u0 = store_.data(f_.u0), *A0 = store_.data(f_.A0);
+  const real *dudt = store_.data(f_.dudt), *dAdt = store_.data(f_.dAdt);
+  const real *n_manning = store_.data(f_.manning), *radius = store_.data(f_.radius);
+  const real g = config_.gravity;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const real u_half = u[i];
+      sg[i] = sg0[i] + dt * u_half;
+      const real friction = g * n_manning[i] * n_manning[i] * std::abs(u_half) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
+      u[i] = (u0[i] + dt * dudt[i]) / (1 + dt * friction);
+      if (!config_.depth_by_summation) A[i] = A0[i] * std::exp(dt * dAdt[i] / A[i]);
+    }
+  });
+  reflect_at_walls();
+}
+
+void ReachModel::reflect_at_walls() {
+  // Ghosts repel approaching particles; one that still crosses a wall in a step is mirrored
+  // back with its velocity reversed (elastic), so no volume leaves a closed reach.
+  const std::size_t n = store_.size();
+  real *sg = store_.data(f_.sg), *u = store_.data(f_.u);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t r = reach_of(i);
+    const real lo = wall_position(r, true), hi = wall_position(r, false);
+    if (sg[i] < lo) {
+      sg[i] = 2 * lo - sg[i];
+      u[i] = std::abs(u[i]);
+    } else if (sg[i] > hi) {
+      sg[i] = 2 * hi - sg[i];
+      u[i] = -std::abs(u[i]);
+    }
+  }
+}
+
+StageSpec ReachModel::stage(sim::StepPhase phase, const sim::StepContext& context) {
+  const sim::StepContext* ctx = &context;
+  switch (phase) {
+    case sim::StepPhase::neighbours:
+      return {"1d.neighbours", {"1d.state", "step"}, {"1d.order", "1d.state", "1d.state0", "1d.rates", "1d.derived"},
+              [this, ctx] {
+                real umax = 0;
+                for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, std::abs(store_.data(f_.u)[i]));
+                update_neighbours(1.5 * umax * ctx->dt);
+              }};
+    case sim::StepPhase::predict:
+      return {"1d.predict", {"1d.rates", "1d.order", "step"}, {"1d.state", "1d.state0"}, [this, ctx] { predict(ctx->dt); }};
+    case sim::StepPhase::rates_mid:
+      return {"1d.rates_mid", {"1d.state", "1d.order"}, {"1d.rates", "1d.derived"}, [this] { compute_rates(); }};
+    case sim::StepPhase::correct:
+      return {"1d.correct", {"1d.rates", "1d.state0", "step"}, {"1d.state"}, [this, ctx] { correct(ctx->dt); }};
+    case sim::StepPhase::rates_end:
+      return {"1d.rates_end", {"1d.state", "1d.order"}, {"1d.rates", "1d.derived"}, [this] { compute_rates(); }};
+  }
+  throw std::logic_error("1D model: unknown phase");
+}
+
+void ReachModel::step(real dt) {
+  sim::StepContext ctx{0, dt};
+  for (sim::StepPhase phase : {sim::StepPhase::neighbours, sim::StepPhase::predict, sim::StepPhase::rates_mid,
+                               sim::StepPhase::correct, sim::StepPhase::rates_end})
+    stage(phase, ctx).body();
+}
+
+real ReachModel::stable_dt(real cfl) const {
+  const std::size_t n = store_.size();
+  const real *h = store_.data(f_.h), *u = store_.data(f_.u), *c = store_.data(f_.c);
+  const real *A = store_.data(f_.A), *dAdt = store_.data(f_.dAdt);
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, 4096), std::numeric_limits<real>::infinity(),
+      [&](const tbb::blocked_range<std::size_t>& range, real dt) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+          dt = std::min(dt, cfl * h[i] / (std::abs(u[i]) + c[i] + 1e-300));
+          // Positivity (Chang, Chang & Garcia 2021): the area may shrink by at most half in a step.
+          if (dAdt[i] < 0) dt = std::min(dt, 0.5 * A[i] / -dAdt[i]);
+        }
+        return dt;
+      },
+      [](real a, real b) { return std::min(a, b); });
+}
+
+std::string ReachModel::describe_limiting_particle(real cfl) const {
+  const std::size_t n = store_.size();
+  real best = std::numeric_limits<real>::infinity();
+  std::size_t arg = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    real dt = cfl * store_.data(f_.h)[i] / (std::abs(store_.data(f_.u)[i]) + store_.data(f_.c)[i] + 1e-300);
+    if (store_.data(f_.dAdt)[i] < 0) dt = std::min(dt, 0.5 * store_.data(f_.A)[i] / -store_.data(f_.dAdt)[i]);
+    if (dt < best) {
+      best = dt;
+      arg = i;
+    }
+  }
+  if (n == 0) return "no 1D particles";
+  const std::size_t r = reach_of(arg);
+  const real s = store_.data(f_.sg)[arg] - offset_[r];
+  const auto xy = reaches_[r].reach->position(s);
+  std::ostringstream out;
+  out << "1D particle id " << store_.ids()[arg] << " (reach '" << reaches_[r].reach->name() << "', s = " << s
+      << " m, x = " << xy[0] << " m, y = " << xy[1] << " m; A = " << store_.data(f_.A)[arg]
+      << " m^2, u = " << store_.data(f_.u)[arg] << " m/s, h = " << store_.data(f_.h)[arg] << " m) limits dt to " << best
+      << " s";
+  return out.str();
+}
+
+void ReachModel::check_health(real time) const {
+  const std::size_t n = store_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const real A = store_.data(f_.A)[i], u = store_.data(f_.u)[i], sg = store_.data(f_.sg)[i];
+    if (std::isfinite(A) && A > 0 && std::isfinite(u) && std::isfinite(sg)) continue;
+    const std::size_t r = reach_of(i);
+    const real s = sg - offset_[r];
+    const auto xy = reaches_[r].reach->position(s);
+    std::ostringstream out;
+    out << "numerical failure at t = " << time << " s: 1D particle id " << store_.ids()[i] << " on reach '"
+        << reaches_[r].reach->name() << "' at s = " << s << " m (x = " << xy[0] << " m, y = " << xy[1]
+        << " m) has " << (!std::isfinite(A) || !std::isfinite(u) || !std::isfinite(sg) ? "a non-finite state"
+                                                                                          : "a non-positive area")
+        << ": A = " << A << " m^2, u = " << u << " m/s";
+    throw NumericalFailure(out.str());
+  }
+}
+
+void ReachModel::refresh_output_fields() {
+  const std::size_t n = store_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t r = reach_of(i);
+    const real s = store_.data(f_.sg)[i] - offset_[r];
+    const auto xy = reaches_[r].reach->position(s);
+    store_.data(f_.s)[i] = s;
+    store_.data(f_.x)[i] = xy[0];
+    store_.data(f_.y)[i] = xy[1];
+    store_.data(f_.Q)[i] = store_.data(f_.A)[i] * store_.data(f_.u)[i];
+  }
+}
+
+real ReachModel::stored_volume() const {
+  // Volume is carried by the particles: sum of m (constant per particle).
+  real total = 0;
+  for (std::size_t i = 0; i < store_.size(); ++i) total += store_.data(f_.m)[i];
+  return total;
+}
+
+sim::ProbeColumns ReachModel::probe_columns() const {
+  return {{"d", "level", "u", "A", "Q", "zb"}, {"m", "m", "m/s", "m^2", "m^3/s", "m"}};
+}
+
+std::vector<real> ReachModel::sample(const sim::ProbePoint& point) const {
+  // Normalised kernel sum (Shepard): f(s) = sum_j V_j f_j W(s - s_j, h_j) / sum_j V_j W.
+  const std::size_t r = reach_index(point.reach);
+  const Reach& reach = *reaches_[r].reach;
+  const real sg = offset_[r] + point.s;
+  const CellGrid& grid = search_.grid();
+  const real zb = reach.bed(point.s);
+  std::vector<real> dry{0, zb, 0, 0, 0, zb};
+  if (store_.size() == 0) return dry;
+  std::int64_t cx, cy;
+  grid.cell_coordinates(sg, 0, cx, cy);
+  const real *s = store_.data(f_.sg), *m = store_.data(f_.m), *A = store_.data(f_.A), *h = store_.data(f_.h);
+  const real *u = store_.data(f_.u), *d = store_.data(f_.d), *level = store_.data(f_.level);
+  real weight = 0, wd = 0, wl = 0, wu = 0, wa = 0, wq = 0;
+  for (std::int64_t dx = -2; dx <= 2; ++dx) {
+    const std::size_t cell = grid.find_cell(grid.key_of_cell(cx + dx, 0));
+    if (cell >= grid.cell_count()) continue;
+    const IndexRange range = grid.cell(cell);
+    for (ParticleIndex j = range.begin; j < range.end; ++j) {
+      if (reach_of(j) != r) continue;
+      const real w = m[j] / A[j] * Kernel::value(std::abs(sg - s[j]), 1 / h[j]);
+      weight += w;
+      wd += w * d[j];
+      wl += w * level[j];
+      wu += w * u[j];
+      wa += w * A[j];
+      wq += w * A[j] * u[j];
+    }
+  }
+  // Below a third of a full neighbourhood the point is taken as dry (beyond a shoreline).
+  if (weight < 0.3) return dry;
+  return {wd / weight, wl / weight, wu / weight, wa / weight, wq / weight, zb};
+}
+
+}  // namespace sphswe::swe1d

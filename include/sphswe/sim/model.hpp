@@ -1,0 +1,81 @@
+#pragma once
+// What the simulation driver needs from a particle model (1D reaches, 2D regions).
+//
+// A step is the explicit midpoint form of the modified Verlet scheme (Molteni & Colagrossi
+// 2009, as in the seed): with rates R(q) of the state q = (position, velocity, depth/area),
+//   predict:    q(n+1/2) = q(n) + dt/2 R(q(n))      (R(q(n)) kept from the previous step)
+//   rates_mid:  R(q(n+1/2))
+//   correct:    q(n+1)   = q(n) + dt R(q(n+1/2))
+//   rates_end:  R(q(n+1))                           (feeds the next predict and the next dt)
+// Each model contributes one stage per phase; the driver inserts the coupler's stages after
+// predict and after correct, and the stage graph runs models side by side where their
+// declared fields do not conflict.
+#include <string>
+#include <vector>
+
+#include "sphswe/core/particle_store.hpp"
+#include "sphswe/sched/stage_graph.hpp"
+
+namespace sphswe::sim {
+
+enum class StepPhase { neighbours, predict, rates_mid, correct, rates_end };
+
+/// Written by the driver before each step; read by every stage of that step.
+struct StepContext {
+  real time = 0;  ///< simulated time at the start of the step (s)
+  real dt = 0;    ///< step length (s)
+};
+
+/// Cumulative volumes through a model's boundaries since the start (m^3).
+struct BoundaryTotals {
+  real inflow = 0;    ///< entered through open boundaries
+  real outflow = 0;   ///< left through open boundaries
+  real exchange = 0;  ///< received from the other model at 1D-2D interfaces (negative: given)
+};
+
+/// One sampled point of a gauge or a profile; which columns exist depends on the model.
+struct ProbeColumns {
+  std::vector<std::string> names;  ///< e.g. "d", "level", "u"
+  std::vector<std::string> units;
+};
+
+/// Where a gauge or a profile sample sits.
+struct ProbePoint {
+  std::string reach;  ///< 1D: reach name
+  real s = 0;         ///< 1D: chainage along the reach (m)
+  real x = 0, y = 0;  ///< 2D: position (m)
+};
+
+class Model {
+ public:
+  virtual ~Model() = default;
+  /// Prefix of this model's field names in stage declarations ("1d", "2d").
+  virtual std::string key() const = 0;
+  virtual ParticleStore& store() = 0;
+  virtual const ParticleStore& store() const = 0;
+
+  /// The model's stage for `phase`, closing over `context`.
+  virtual StageSpec stage(StepPhase phase, const StepContext& context) = 0;
+  /// Neighbour search and rates for the initial state, before the first step.
+  virtual void initialise() = 0;
+  /// Largest stable step from the last rates (CFL and positivity), s.
+  virtual real stable_dt(real cfl) const = 0;
+  /// Particle and place with the smallest stable step, for a time-step collapse message.
+  virtual std::string describe_limiting_particle(real cfl) const = 0;
+  /// Throws NumericalFailure naming particle, place and time if the state is not finite
+  /// or a depth is negative.
+  virtual void check_health(real time) const = 0;
+  /// Fills output-only fields (chainage, x, y, discharge, ...) before a frame is written.
+  virtual void refresh_output_fields() = 0;
+
+  /// Water volume held by the particles (m^3).
+  virtual real stored_volume() const = 0;
+  virtual BoundaryTotals boundary_totals() const = 0;
+
+  /// Probe sampling (normalised kernel sums at points): gauge and profile columns.
+  virtual ProbeColumns probe_columns() const = 0;
+  /// Values of probe_columns() at a point: 1D models use (reach, s), 2D models (x, y).
+  virtual std::vector<real> sample(const ProbePoint& point) const = 0;
+};
+
+}  // namespace sphswe::sim

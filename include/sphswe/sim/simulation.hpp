@@ -1,0 +1,62 @@
+#pragma once
+// The run driver: builds the models from a case, builds the step's stage graph once, and
+// marches in time, writing frames, probes, the volume ledger, progress and summary.json.
+//
+// Failure handling: bad input is found while constructing (InputError, before any output
+// exists). A numerical failure during the run stops it, writes the ledger and probes so far,
+// a summary.json with status "numerical_failure", and rethrows (exit code 3).
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sphswe/io/case_file.hpp"
+#include "sphswe/sched/stage_graph.hpp"
+#include "sphswe/sim/model.hpp"
+#include "sphswe/sim/volume_ledger.hpp"
+
+namespace sphswe::sim {
+
+struct RunOptions {
+  std::filesystem::path out_dir;  ///< empty: out/<case name>
+  int threads = 0;                ///< 0: all cores
+  bool quiet = false;
+};
+
+struct RunSummary {
+  std::string status;  ///< "completed" or "numerical_failure"
+  std::int64_t steps = 0;
+  real simulated_time = 0, wall_seconds = 0;
+  real worst_relative_closure = 0;
+  std::size_t particles_1d = 0, particles_2d = 0;
+};
+
+class Simulation {
+ public:
+  /// Builds every model from the case (InputError for inconsistent input).
+  explicit Simulation(const io::CaseFile& case_file);
+  ~Simulation();
+
+  /// Runs to time.end. Throws NumericalFailure (after writing what it has) on failure.
+  RunSummary run(const RunOptions& options);
+
+  const std::string& case_name() const noexcept { return case_name_; }
+  const std::vector<std::unique_ptr<Model>>& models() const noexcept { return models_; }
+  /// One line per model: particle counts etc., for `sphswe check`.
+  std::string describe() const;
+  /// The stage graph of a step, as "stage <- predecessors" lines.
+  std::string describe_stage_graph();
+
+ private:
+  struct Probes;
+  void build_graph();
+
+  io::CaseFile case_file_;
+  std::string case_name_;
+  std::vector<std::unique_ptr<Model>> models_;
+  StepContext context_;
+  StageGraph graph_;
+  bool graph_built_ = false;
+};
+
+}  // namespace sphswe::sim

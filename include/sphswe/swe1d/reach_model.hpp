@@ -1,0 +1,140 @@
+#pragma once
+// The 1D (area-averaged) SPH shallow-water model on one or more reaches.
+//
+// Particles carry a constant water volume m (the "mass" in units of rho_w, m^3), a wetted
+// area A (the density analogue, m^2), velocity u and chainage s. Equations (MODEL.md 1-3):
+//   DA/Dt = -A du/ds,   Du/Dt = -g d(level)/ds - g Sf,   Sf = n^2 u|u| / R^(4/3).
+// Discretisation, per particle i over neighbours j (r = s_i - s_j, W' = dW/ds_i = r F):
+//   * smoothing length h_i = h_factor m_i / A_i, capped (h_cap and the grid's h_limit);
+//     the grad-h factor Omega_i = 1 + (h_i / A_i) sum_j m_j dW_ij/dh (Springel & Hernquist
+//     2002; Vacondio et al. 2012) enters continuity and momentum, so A stays tied to the
+//     particle spacing (MODEL.md trap b).
+//   * area by continuity, DA_i/Dt = (1/Omega_i) sum_j m_j (u_i - u_j) W'_ij(h_i), plus the
+//     level-based diffusion 2 beta h_ij c_ij V_j B_ij (level_i - level_j) F_ij (Antuono et
+//     al. 2012, in water-surface level as Chang, Chang & Garcia 2021, so a lake at rest
+//     stays at rest); or, as an option, by summation A_i = sum_j m_j W_ij(h_i) with Newton
+//     iterations on h_i (Rodriguez-Paz & Bonet 2005; Vacondio et al. 2012).
+//   * pressure: a blend, pair by pair, of
+//       the conservative form -sum_j m_j [P_i/(Omega_i A_i^2) W'_ij(h_i) + P_j/(Omega_j A_j^2) W'_ij(h_j)]
+//       (P = g I1(d), the hydrostatic thrust; antisymmetric pair forces, so momentum is
+//       conserved over a flat bed and shock states are right: MODEL.md trap a) plus the bed
+//       term -g sum_j V_j (zb_j - zb_i) W'_ij / L_i, and
+//       the level-difference form -g sum_j V_j (level_j - level_i) W'_ij / L_i, exactly zero
+//       for a lake at rest over any bed (L_i = -sum_j V_j r^2 F_ij renormalises the gradient,
+//       exact for linear fields).
+//     The weight of the conservative form is phi_ij = max(phi_i, phi_j), a compression switch
+//     phi_i = clamp(-h_i (du/ds)_i / (shock_switch c_i), 0, 1): shocks are conservative,
+//     still water and smooth flow well-balanced.
+//   * artificial viscosity (Monaghan 1992), conservative with m_j and the mean area:
+//     -sum_j m_j Pi_ij W'_ij(h_ij), Pi_ij = -alpha c_ij h_ij u_ij r / (A_ij (r^2 + 0.01 h_ij^2))
+//     for approaching pairs.
+//   * Manning friction semi-implicitly in the velocity update: u = (u0 + dt a)/(1 + dt g n^2 |u| / R^(4/3)).
+//   * area integrated in log form, A = A0 exp(dt (DA/Dt)/A), so it can never turn negative.
+// Closed reach ends (walls) mirror the particles within reach of the wall: ghost at
+// 2 s_wall - s_j with -u_j and the same area, level and mass.
+//
+// Storage: one ParticleStore ("particles1d") for all reaches; the neighbour grid works on
+// the global chainage sg = offset(reach) + s, with gaps between reaches wider than any
+// kernel support so particles of different reaches never meet.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sphswe/neighbour/neighbour_search.hpp"
+#include "sphswe/sim/model.hpp"
+#include "sphswe/swe1d/reach.hpp"
+
+namespace sphswe::swe1d {
+
+enum class EndKind { wall };
+
+/// Initial water on [from, to) of a reach: depth or level, velocity or discharge.
+struct InitialPiece {
+  real from = 0, to = 0;
+  std::optional<real> depth, level;
+  std::optional<real> velocity, discharge;
+};
+
+struct ReachSetup {
+  std::shared_ptr<const Reach> reach;
+  real manning = 0;  ///< Manning n (s/m^(1/3))
+  EndKind upstream_end = EndKind::wall, downstream_end = EndKind::wall;
+  std::vector<InitialPiece> initial;
+  real spacing = 1;  ///< particle spacing where the area is largest (equal mass) or everywhere (uniform), m
+  bool equal_mass = true;
+};
+
+struct Solver1DConfig {
+  real gravity = 9.81;
+  real alpha = 0.2;          ///< artificial viscosity coefficient
+  real beta = 0.2;           ///< level diffusion coefficient
+  bool depth_by_summation = false;
+  real h_factor = 1.3;       ///< h = h_factor * m / A
+  real h_cap_factor = 2.0;   ///< h <= h_cap_factor * largest initial h
+  real shock_switch = 0.1;   ///< compression h |du/ds| / c at which the pressure is fully conservative
+  int summation_iterations = 20;
+  real summation_tolerance = 1e-10;
+  SortPolicy sort;
+  real min_depth_output = 0;  ///< unused placeholder for wet/dry reporting
+};
+
+class ReachModel final : public sim::Model {
+ public:
+  ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config);
+
+  std::string key() const override { return "1d"; }
+  ParticleStore& store() override { return store_; }
+  const ParticleStore& store() const override { return store_; }
+  StageSpec stage(sim::StepPhase phase, const sim::StepContext& context) override;
+  void initialise() override;
+  real stable_dt(real cfl) const override;
+  std::string describe_limiting_particle(real cfl) const override;
+  void check_health(real time) const override;
+  void refresh_output_fields() override;
+  real stored_volume() const override;
+  sim::BoundaryTotals boundary_totals() const override { return {}; }
+  sim::ProbeColumns probe_columns() const override;
+  std::vector<real> sample(const sim::ProbePoint& point) const override;
+
+  /// Index of a reach by name; throws InputError if unknown.
+  std::size_t reach_index(const std::string& name) const;
+  const Reach& reach(std::size_t r) const { return *reaches_[r].reach; }
+  std::size_t reach_count() const noexcept { return reaches_.size(); }
+  const NeighbourSearch& neighbour_search() const noexcept { return search_; }
+  /// Runs neighbour update + rates now (tests and tools; the stages do this in a run).
+  void compute_rates();
+  /// One whole step outside the stage graph (tests).
+  void step(real dt);
+
+  struct Fields {
+    FieldId sg, h, m, u, A, level, c, omega, phi, pa2, inv_l, zb, B;          // hot
+    FieldId s, x, y, d, Q, reach, sg0, u0, A0, dudt, dAdt, blend_k, blend_t, radius, manning;  // cold
+  };
+  const Fields& fields() const noexcept { return f_; }
+
+ private:
+  void place_particles(std::size_t r);
+  void update_neighbours(real lookahead);
+  void derive_particle_state();
+  void pass_kernel_moments();
+  void pass_rates();
+  void summation_area();
+  void predict(real dt);
+  void correct(real dt);
+  void reflect_at_walls();
+  real wall_position(std::size_t r, bool upstream) const noexcept;
+  IndexRange wall_zone(std::size_t r, bool upstream) const noexcept;
+  std::size_t reach_of(std::size_t i) const noexcept { return static_cast<std::size_t>(store_.data(f_.reach)[i]); }
+
+  std::vector<ReachSetup> reaches_;
+  std::vector<real> offset_;  ///< global chainage of each reach's s = 0
+  Solver1DConfig config_;
+  ParticleStore store_;
+  Fields f_{};
+  NeighbourSearch search_;
+  real h_cap_ = 0;
+  real lookahead_ = 0;
+};
+
+}  // namespace sphswe::swe1d
