@@ -51,6 +51,7 @@ std::unique_ptr<swe1d::ReachModel> build_reach_model(const io::Params& root) {
   config.h_factor = physics.real("h_factor");
   config.h_cap_factor = physics.real("h_cap_factor");
   config.shock_switch = physics.real("shock_switch");
+  config.hybrid_pressure = physics.string("pressure") == "hybrid";
   config.sort.every_steps = neighbour.integer("sort_every");
   config.sort.skin_fraction = neighbour.real("skin");
   config.sort.h_growth = neighbour.real("h_growth");

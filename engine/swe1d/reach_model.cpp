@@ -36,10 +36,11 @@ FieldRegistry make_registry() {
   hot("A", "m^2", "wetted cross-section area", 1);
   hot("level", "m", "water-surface level d + zb", 0, true);
   hot("c", "m/s", "celerity sqrt(g A / B)");
-  hot("omega", "1", "grad-h correction factor Omega", 1);
   hot("phi", "1", "compression switch: weight of the conservative pressure form");
-  hot("pa2", "m^2/s^2/m^3", "g I1 / (Omega A^2), the conservative pressure term");
-  hot("inv_l", "1", "inverse of the gradient renormalisation sum", 1);
+  hot("P", "m^4/s^2", "g I1(d): hydrostatic thrust over water density");
+  hot("inv_l", "1", "inverse gradient renormalisation sum, kernel h_i", 1);
+  hot("inv_lbar", "1", "inverse gradient renormalisation sum, kernel (h_i + h_j)/2", 1);
+  hot("div", "1/s", "velocity divergence du/ds (renormalised)");
   hot("zb", "m", "bed elevation", 0, true);
   hot("B", "m", "top width", 1, true);
   cold("s", "m", "chainage along the reach", 0, true);
@@ -70,9 +71,10 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
       }()),
       search_(1, config.sort) {
   const FieldRegistry& reg = store_.registry();
-  f_ = Fields{reg.require("sg"),  reg.require("h"),     reg.require("m"),     reg.require("u"),      reg.require("A"),
-              reg.require("level"), reg.require("c"),   reg.require("omega"), reg.require("phi"),    reg.require("pa2"),
-              reg.require("inv_l"), reg.require("zb"),  reg.require("B"),     reg.require("s"),      reg.require("x"),
+  f_ = Fields{reg.require("sg"),    reg.require("h"),     reg.require("m"),        reg.require("u"),
+              reg.require("A"),     reg.require("level"), reg.require("c"),        reg.require("phi"),
+              reg.require("P"),     reg.require("inv_l"), reg.require("inv_lbar"), reg.require("div"),
+              reg.require("zb"),    reg.require("B"),     reg.require("s"),        reg.require("x"),
               reg.require("y"),   reg.require("d"),     reg.require("Q"),     reg.require("reach"),  reg.require("sg0"),
               reg.require("u0"),  reg.require("A0"),    reg.require("dudt"),  reg.require("dAdt"),   reg.require("blend_k"),
               reg.require("blend_t"), reg.require("radius"), reg.require("manning")};
@@ -186,8 +188,8 @@ void ReachModel::place_particles(std::size_t r) {
     store_.data(f_.reach)[i] = static_cast<real>(r);
     store_.data(f_.manning)[i] = setup.manning;
     store_.data(f_.h)[i] = config_.h_factor * placed[k].second / a;
-    store_.data(f_.omega)[i] = 1;
     store_.data(f_.inv_l)[i] = 1;
+    store_.data(f_.inv_lbar)[i] = 1;
   }
 }
 
@@ -250,66 +252,67 @@ namespace {
 /// Broadcast state of particle i for the pair loops.
 template <class T>
 struct ParticleI {
-  T s, u, A, h, inv_h, c, level, zb, pa2, phi, B, inv_l;
+  T s, u, A, h, inv_h, c, level, zb, P, phi, B, inv_l, inv_lbar;
 };
 
 template <class T>
 struct MomentSums {
-  T dwdh = T(0), l = T(0), div = T(0), w = T(0);
+  T l = T(0), lbar = T(0), div = T(0);
 };
 
-/// Pass 1 pair body: grad-h sum, gradient renormalisation, velocity divergence, area sum.
+/// Pass 1 pair body: gradient renormalisation sums (own h and pair-mean h) and the velocity
+/// divergence sum (difference form).
 template <class T, class Mask>
 inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& sj, const T& uj, const T& mj,
-                        const T& Aj, const Mask& lanes) {
+                        const T& Aj, const T& hj, const Mask& lanes) {
   const T r = i.s - sj;
   const T ar = xsimd::abs(r);
   const T F = Kernel::gradient_factor(ar, i.inv_h);
+  const T Fbar = Kernel::gradient_factor(ar, T(2) / (i.h + hj));
   const T Vj = mj / Aj;
-  acc.dwdh += select(lanes, mj * Kernel::h_derivative(ar, i.inv_h), T(0));
   acc.l -= select(lanes, Vj * r * r * F, T(0));
+  acc.lbar -= select(lanes, Vj * r * r * Fbar, T(0));
   acc.div += select(lanes, Vj * (uj - i.u) * r * F, T(0));
-  acc.w += select(lanes, mj * Kernel::value(ar, i.inv_h), T(0));
 }
 
 template <class T>
 struct RateSums {
-  T dA = T(0), diffusion = T(0), du = T(0);
+  T diffusion = T(0), du = T(0);
 };
 
-/// Pass 2 pair body: continuity, level diffusion, hybrid pressure, bed, viscosity.
+/// Pass 2 pair body: level diffusion, hybrid pressure, bed, viscosity.
 template <class T, class Mask>
 inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, const T& uj, const T& mj, const T& Aj,
-                      const T& hj, const T& cj, const T& levelj, const T& zbj, const T& pa2j, const T& phij,
-                      const T& Bj, real g, real alpha, real beta, const Mask& lanes) {
+                      const T& hj, const T& cj, const T& levelj, const T& zbj, const T& Pj, const T& phij,
+                      const T& Bj, const T& inv_lbarj, real g, real alpha, real beta, const Mask& lanes) {
   const T r = i.s - sj;
   const T ar = xsimd::abs(r);
-  const T inv_hj = T(1) / hj;
-  const T Fi = Kernel::gradient_factor(ar, i.inv_h);
-  const T Fj = Kernel::gradient_factor(ar, inv_hj);
   const T h_ij = T(0.5) * (i.h + hj);
   const T c_ij = T(0.5) * (i.c + cj);
   const T A_ij = T(0.5) * (i.A + Aj);
+  const T Fi = Kernel::gradient_factor(ar, i.inv_h);
   const T Fij = Kernel::gradient_factor(ar, T(1) / h_ij);
   const T Vj = mj / Aj;
   const T uij = i.u - uj;
 
-  const T continuity = mj * uij * r * Fi;
-  // Level diffusion, Laplacian in Brookshaw's form: 2 sum V_j (psi_i - psi_j) F_ij.
+  // Level diffusion, Laplacian in Brookshaw's form 2 sum V_j (psi_i - psi_j) F_ij.
   const T diffusion = T(2 * beta) * h_ij * c_ij * Vj * T(0.5) * (i.B + Bj) * (i.level - levelj) * Fij;
 
-  const T grad_w = r * Fi * i.inv_l;  // renormalised gradient weight
-  const T level_difference = T(-g) * Vj * (levelj - i.level) * grad_w;
-  const T conservative = -mj * (i.pa2 * r * Fi + pa2j * r * Fj) - T(g) * Vj * (zbj - i.zb) * grad_w;
+  // Level-difference form, renormalised: exactly zero for a flat water surface.
+  const T level_difference = T(-g) * Vj * (levelj - i.level) * r * Fi * i.inv_l;
+  // Conservative form with the pair-mean renormalisation (symmetric, so pair forces stay
+  // antisymmetric): -(V_j / A_i)(P_i + P_j) W'_ij / Lbar_ij, plus the bed with the same weights.
+  const T inv_lbar_ij = T(2) / (T(1) / i.inv_lbar + T(1) / inv_lbarj);
+  const T grad_ij = r * Fij * inv_lbar_ij;
+  const T conservative = -(Vj / i.A) * ((i.P + Pj) + T(g) * (zbj - i.zb) * A_ij) * grad_ij;
   const T phi = xsimd::max(i.phi, phij);
   T du = (T(1) - phi) * level_difference + phi * conservative;
 
+  // Monaghan viscosity for approaching pairs, conservative with m_j and the mean area.
   const T approach = uij * r;
   const T mu = h_ij * approach / (r * r + T(0.01) * h_ij * h_ij);
-  const T viscous = select(approach < T(0), T(alpha) * c_ij * mu / A_ij * mj * r * Fij, T(0));
-  du += viscous;
+  du += select(approach < T(0), T(alpha) * c_ij * mu / A_ij * mj * r * Fij, T(0));
 
-  acc.dA += select(lanes, continuity, T(0));
   acc.diffusion += select(lanes, diffusion, T(0));
   acc.du += select(lanes, du, T(0));
 }
@@ -328,8 +331,8 @@ void ReachModel::pass_kernel_moments() {
   const real* m = store_.data(f_.m);
   const real* A = store_.data(f_.A);
   const real* h = store_.data(f_.h);
+  const real* c = store_.data(f_.c);
   const real g = config_.gravity;
-  const real h_limit = std::min(h_cap_, search_.h_limit());
   std::vector<MomentSums<real>> ghost(store_.size());
   // Mirror ghosts at walls (scalar: only a few particles).
   for (std::size_t r = 0; r < reaches_.size(); ++r)
@@ -337,37 +340,38 @@ void ReachModel::pass_kernel_moments() {
       const IndexRange zone = wall_zone(r, upstream);
       const real wall = wall_position(r, upstream);
       for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
-        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, 0, 0, 0, 0, 0, 1};
+        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, 0, 0, 0, 0, 0, 1, 1};
         for (ParticleIndex j = zone.begin; j < zone.end; ++j)
-          moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], true);
+          moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], true);
       }
     }
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     using T = real_batch;
-    const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(0), T(0), T(0), T(0), T(0), T(1)};
+    const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(0), T(0), T(0), T(0), T(0), T(1), T(1)};
     MomentSums<T> acc;
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
-      moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), lanes);
+      moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
+                  lanes);
     });
-    const real dwdh = horizontal_sum(acc.dwdh) + ghost[i].dwdh;
     const real l = horizontal_sum(acc.l) + ghost[i].l;
+    const real lbar = horizontal_sum(acc.lbar) + ghost[i].lbar;
     const real div = horizontal_sum(acc.div) + ghost[i].div;
-    const real capped = h[i] >= h_limit * (1 - 1e-12);
-    // Omega_i = 1 - (dh/dA) sum m_j dW/dh with h = h_factor m / A, so dh/dA = -h / A (1D).
-    real omega = capped ? 1 : 1 + (h[i] / A[i]) * dwdh;
-    omega = std::clamp(omega, real(0.25), real(4));
-    const real inv_l = l > 0.25 ? 1 / l : 4;
+    // At a shoreline the neighbourhood is one-sided and L falls: bound the correction.
+    const real inv_l = 1 / std::max(l, real(0.25));
+    const real inv_lbar = 1 / std::max(lbar, real(0.25));
     const real div_u = div * inv_l;
-    const real c = store_.data(f_.c)[i];
-    const real phi = std::clamp(-h[i] * div_u / (config_.shock_switch * std::max(c, real(1e-12))), real(0), real(1));
+    const real phi =
+        config_.hybrid_pressure
+            ? std::clamp(-h[i] * div_u / (config_.shock_switch * std::max(c[i], real(1e-12))), real(0), real(1))
+            : real(1);
     const std::size_t reach = reach_of(i);
     const StationSeries& sections = reaches_[reach].reach->sections();
     const SectionBlend blend{static_cast<std::uint32_t>(store_.data(f_.blend_k)[i]), store_.data(f_.blend_t)[i]};
-    const real thrust = sections.thrust(blend, store_.data(f_.d)[i]);
-    store_.data(f_.omega)[i] = omega;
     store_.data(f_.inv_l)[i] = inv_l;
+    store_.data(f_.inv_lbar)[i] = inv_lbar;
+    store_.data(f_.div)[i] = div_u;
     store_.data(f_.phi)[i] = phi;
-    store_.data(f_.pa2)[i] = g * thrust / (omega * A[i] * A[i]);
+    store_.data(f_.P)[i] = g * sections.thrust(blend, store_.data(f_.d)[i]);
   });
 }
 
@@ -380,18 +384,19 @@ void ReachModel::pass_rates() {
   const real* c = store_.data(f_.c);
   const real* level = store_.data(f_.level);
   const real* zb = store_.data(f_.zb);
-  const real* pa2 = store_.data(f_.pa2);
+  const real* P = store_.data(f_.P);
   const real* phi = store_.data(f_.phi);
   const real* B = store_.data(f_.B);
-  const real* omega = store_.data(f_.omega);
   const real* inv_l = store_.data(f_.inv_l);
+  const real* inv_lbar = store_.data(f_.inv_lbar);
+  const real* div = store_.data(f_.div);
   real* dAdt = store_.data(f_.dAdt);
   real* dudt = store_.data(f_.dudt);
   const real g = config_.gravity, alpha = config_.alpha, beta = config_.beta;
   auto particle_i = [&](auto tag, std::size_t i) {
     using T = decltype(tag);
-    return ParticleI<T>{T(sg[i]), T(u[i]),   T(A[i]),     T(h[i]),   T(1 / h[i]), T(c[i]),
-                        T(level[i]), T(zb[i]), T(pa2[i]), T(phi[i]), T(B[i]),     T(inv_l[i])};
+    return ParticleI<T>{T(sg[i]),    T(u[i]),  T(A[i]), T(h[i]),   T(1 / h[i]), T(c[i]),       T(level[i]),
+                        T(zb[i]),    T(P[i]),  T(phi[i]), T(B[i]), T(inv_l[i]), T(inv_lbar[i])};
   };
   std::vector<RateSums<real>> ghost(store_.size());
   for (std::size_t r = 0; r < reaches_.size(); ++r)
@@ -401,8 +406,8 @@ void ReachModel::pass_rates() {
       for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
         const ParticleI<real> pi = particle_i(real{}, i);
         for (ParticleIndex j = zone.begin; j < zone.end; ++j)
-          rate_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], pa2[j], phi[j],
-                    B[j], g, alpha, beta, true);
+          rate_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j], phi[j],
+                    B[j], inv_lbar[j], g, alpha, beta, true);
       }
     }
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
@@ -411,12 +416,12 @@ void ReachModel::pass_rates() {
     RateSums<T> acc;
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
       rate_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
-                load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(pa2, j), load_at<T>(phi, j),
-                load_at<T>(B, j), g, alpha, beta, lanes);
+                load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(P, j), load_at<T>(phi, j),
+                load_at<T>(B, j), load_at<T>(inv_lbar, j), g, alpha, beta, lanes);
     });
-    const real continuity = horizontal_sum(acc.dA) + ghost[i].dA;
-    const real diffusion = horizontal_sum(acc.diffusion) + ghost[i].diffusion;
-    dAdt[i] = continuity / omega[i] + diffusion;
+    // Continuity DA/Dt = -A du/ds with the renormalised divergence: the relative change of A
+    // follows the relative change of the particle spacing (MODEL.md trap b).
+    dAdt[i] = -A[i] * div[i] + horizontal_sum(acc.diffusion) + ghost[i].diffusion;
     dudt[i] = horizontal_sum(acc.du) + ghost[i].du;
   });
 }
@@ -526,6 +531,9 @@ void ReachModel::predict(real dt) {
 }
 
 void ReachModel::correct(real dt) {
+  // Positions with the mean of the old and new velocity: with the half-step predictor this is
+  // position Verlet (drift-kick-drift), symplectic and stable for oscillations with
+  // omega dt < 2, where the explicit midpoint rule amplifies every undamped mode.
   const std::size_t n = store_.size();
   real *sg = store_.data(f_.sg), *u = store_.data(f_.u), *A = store_.data(f_.A);
   const real *sg0 = store_.data(f_.sg0), *u0 = store_.data(f_.u0), *A0 = store_.data(f_.A0);
@@ -535,9 +543,9 @@ void ReachModel::correct(real dt) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       const real u_half = u[i];
-      sg[i] = sg0[i] + dt * u_half;
       const real friction = g * n_manning[i] * n_manning[i] * std::abs(u_half) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
       u[i] = (u0[i] + dt * dudt[i]) / (1 + dt * friction);
+      sg[i] = sg0[i] + 0.5 * dt * (u0[i] + u[i]);
       if (!config_.depth_by_summation) A[i] = A0[i] * std::exp(dt * dAdt[i] / A[i]);
     }
   });

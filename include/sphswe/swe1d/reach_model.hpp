@@ -72,6 +72,7 @@ struct Solver1DConfig {
   bool depth_by_summation = false;
   real h_factor = 1.3;       ///< h = h_factor * m / A
   real h_cap_factor = 2.0;   ///< h <= h_cap_factor * largest initial h
+  bool hybrid_pressure = false;  ///< blend in the level-difference form away from compression
   real shock_switch = 0.1;   ///< compression h |du/ds| / c at which the pressure is fully conservative
   int summation_iterations = 20;
   real summation_tolerance = 1e-10;
@@ -108,7 +109,7 @@ class ReachModel final : public sim::Model {
   void step(real dt);
 
   struct Fields {
-    FieldId sg, h, m, u, A, level, c, omega, phi, pa2, inv_l, zb, B;          // hot
+    FieldId sg, h, m, u, A, level, c, phi, P, inv_l, inv_lbar, div, zb, B;  // hot
     FieldId s, x, y, d, Q, reach, sg0, u0, A0, dudt, dAdt, blend_k, blend_t, radius, manning;  // cold
   };
   const Fields& fields() const noexcept { return f_; }
