@@ -97,7 +97,15 @@ void ParticleStore::apply_permutation(std::span<const ParticleIndex> new_to_old)
     for (std::size_t s = 0; s < fields; ++s) {
       const real* src = arena.data() + s * capacity_;
       real* dst = scratch.data() + s * capacity_;
-      for (std::size_t k = 0; k < new_size; ++k) dst[k] = src[new_to_old[k]];
+      // Prefetch a few gathers ahead: a scattered old order otherwise stalls on each miss.
+      constexpr std::size_t ahead = 64;
+      const std::size_t prefetched = new_size > ahead ? new_size - ahead : 0;
+      std::size_t k = 0;
+      for (; k < prefetched; ++k) {
+        __builtin_prefetch(src + new_to_old[k + ahead]);
+        dst[k] = src[new_to_old[k]];
+      }
+      for (; k < new_size; ++k) dst[k] = src[new_to_old[k]];
     }
     std::swap(arena, scratch);
   };

@@ -162,6 +162,36 @@ std::size_t CellGrid::find_cell(std::uint64_t key) const noexcept {
 
 void CellGrid::build_neighbour_ranges() {
   const std::size_t cells = cell_count();
+  // Cell coordinates back from the keys.
+  cell_x_.resize(cells);
+  cell_y_.resize(cells);
+  std::int64_t max_x = 0, max_y = 0;
+  for (std::size_t c = 0; c < cells; ++c) {
+    const std::uint64_t key = cell_keys_[c];
+    if (dimension_ == 1) {
+      cell_x_[c] = static_cast<std::uint32_t>(key);
+      cell_y_[c] = 0;
+    } else {
+      std::uint32_t bx, by;
+      morton_decode(key >> (2 * block_bits), bx, by);
+      cell_x_[c] = (bx << block_bits) | static_cast<std::uint32_t>(key & block_mask);
+      cell_y_[c] = (by << block_bits) | static_cast<std::uint32_t>((key >> block_bits) & block_mask);
+    }
+    max_x = std::max<std::int64_t>(max_x, cell_x_[c]);
+    max_y = std::max<std::int64_t>(max_y, cell_y_[c]);
+  }
+  // Neighbour lookup: a dense row-major table of occupied-cell ranks over the bounding box
+  // when that box is not much larger than the particle count (the usual case), else a
+  // galloping search from the cell's own rank (a river in a large, mostly dry box).
+  const std::size_t nx = static_cast<std::size_t>(max_x) + 2, ny = static_cast<std::size_t>(max_y) + 2;
+  const bool dense = nx * ny <= 8 * (cell_start_.back() + 1) + (std::size_t{1} << 20);
+  if (dense) {
+    dense_rank_.assign(nx * ny, ~std::uint32_t{0});
+    for (std::size_t c = 0; c < cells; ++c)
+      dense_rank_[static_cast<std::size_t>(cell_y_[c]) * nx + cell_x_[c]] = static_cast<std::uint32_t>(c);
+  } else {
+    dense_rank_.clear();
+  }
   // At most 3 (1D) or 9 (2D) ranges per cell before merging: fill a fixed-stride table in
   // parallel, then compact.
   const std::size_t stride = dimension_ == 1 ? 3 : 9;
@@ -171,33 +201,29 @@ void CellGrid::build_neighbour_ranges() {
   std::uint32_t* const used = range_used_.data();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      std::int64_t cx, cy;
-      const std::uint64_t key = cell_keys_[c];
-      if (dimension_ == 1) {
-        cx = static_cast<std::int64_t>(key);
-        cy = 0;
-      } else {
-        const std::uint64_t block = key >> (2 * block_bits);
-        std::uint32_t bx, by;
-        morton_decode(block, bx, by);
-        cx = (static_cast<std::int64_t>(bx) << block_bits) | static_cast<std::int64_t>(key & block_mask);
-        cy = (static_cast<std::int64_t>(by) << block_bits) | static_cast<std::int64_t>((key >> block_bits) & block_mask);
-      }
-      IndexRange* out = table + c * stride;
+      const std::int64_t cx = cell_x_[c], cy = cell_y_[c];
+      std::uint32_t neighbours[9];
       std::uint32_t n = 0;
       const int dy_lo = dimension_ == 2 ? -1 : 0, dy_hi = dimension_ == 2 ? 1 : 0;
       for (int dy = dy_lo; dy <= dy_hi; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
-          const std::uint64_t k = key_of_cell(cx + dx, cy + dy);
-          if (k == ~std::uint64_t{0}) continue;
-          const std::size_t nc = (dx == 0 && dy == 0) ? c : find_cell_near(k, c);
-          if (nc < cells) out[n++] = cell(nc);
+          const std::int64_t x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0) continue;
+          std::size_t nc;
+          if (dx == 0 && dy == 0) nc = c;
+          else if (dense) nc = dense_rank_[static_cast<std::size_t>(y) * nx + static_cast<std::size_t>(x)];
+          else nc = find_cell_near(key_of_cell(x, y), c);
+          if (nc < cells) neighbours[n++] = static_cast<std::uint32_t>(nc);
         }
-      std::sort(out, out + n, [](const IndexRange& a, const IndexRange& b) { return a.begin < b.begin; });
+      // Ranks in key order are ranges in memory order; insertion sort of at most 9.
+      for (std::uint32_t a = 1; a < n; ++a)
+        for (std::uint32_t b = a; b > 0 && neighbours[b - 1] > neighbours[b]; --b) std::swap(neighbours[b - 1], neighbours[b]);
+      IndexRange* out = table + c * stride;
       std::uint32_t merged = 0;
       for (std::uint32_t k = 0; k < n; ++k) {
-        if (merged > 0 && out[merged - 1].end == out[k].begin) out[merged - 1].end = out[k].end;
-        else out[merged++] = out[k];
+        const IndexRange range = cell(neighbours[k]);
+        if (merged > 0 && out[merged - 1].end == range.begin) out[merged - 1].end = range.end;
+        else out[merged++] = range;
       }
       used[c] = merged;
     }

@@ -75,6 +75,8 @@ class CellGrid {
   std::vector<IndexRange> ranges_;
   std::vector<IndexRange> range_table_;  ///< scratch: unmerged ranges, 3 or 9 per cell
   std::vector<std::uint32_t> range_used_;
+  std::vector<std::uint32_t> cell_x_, cell_y_;  ///< integer coordinates of each occupied cell
+  std::vector<std::uint32_t> dense_rank_;       ///< row-major (x, y) -> cell rank, when dense
 };
 
 }  // namespace sphswe

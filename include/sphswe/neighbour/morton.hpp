@@ -2,6 +2,10 @@
 // Morton (Z-order) codes: interleaved bits of 2D cell coordinates, so cells close in space
 // are mostly close in memory at every scale.
 #include <cstdint>
+#include <type_traits>
+#if defined(__BMI2__)
+#include <immintrin.h>
+#endif
 
 namespace sphswe {
 
@@ -17,6 +21,11 @@ constexpr std::uint64_t morton_spread_bits(std::uint64_t v) noexcept {
 }
 
 constexpr std::uint64_t morton_encode(std::uint32_t ix, std::uint32_t iy) noexcept {
+#if defined(__BMI2__)
+  // One bit-deposit instruction per coordinate where the CPU has BMI2.
+  if (!std::is_constant_evaluated())
+    return _pdep_u64(ix, 0x5555555555555555ULL) | _pdep_u64(iy, 0xaaaaaaaaaaaaaaaaULL);
+#endif
   return morton_spread_bits(ix) | (morton_spread_bits(iy) << 1);
 }
 
