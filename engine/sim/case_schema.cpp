@@ -28,12 +28,13 @@ TableSpec build_schema() {
           .one_of({"continuity", "summation"}),
       real_key("h_factor", "1", "smoothing length over particle spacing", 1.3).range(0.8, 3),
       real_key("h_cap_factor", "1", "cap on h as a multiple of the largest initial h", 2.0).at_least(1),
-      string_key("pressure", "pressure gradient: conservative (pair-antisymmetric), or hybrid (level-difference "
-                             "form blended in where the flow does not compress)",
-                 "conservative")
-          .one_of({"conservative", "hybrid"}),
-      real_key("shock_switch", "1", "hybrid: compression h|div u|/c at which the pressure term is fully conservative",
-               0.1)
+      string_key("pressure",
+                 "pressure gradient: conservative (pair-antisymmetric), or well_balanced (the conservative "
+                 "form's regularising part fades out where water is at rest, so a lake at rest stays exactly at rest)",
+                 "well_balanced")
+          .one_of({"conservative", "well_balanced"}),
+      real_key("rest_threshold", "1",
+               "well_balanced: |u|/c and h |d level/ds| / d below which water counts as at rest", 1e-3)
           .above(0)};
 
   TableSpec neighbour{.name = "neighbour", .description = "neighbour search and Morton re-sorting"};

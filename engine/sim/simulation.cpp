@@ -50,8 +50,8 @@ std::unique_ptr<swe1d::ReachModel> build_reach_model(const io::Params& root) {
   config.depth_by_summation = physics.string("depth_method") == "summation";
   config.h_factor = physics.real("h_factor");
   config.h_cap_factor = physics.real("h_cap_factor");
-  config.shock_switch = physics.real("shock_switch");
-  config.hybrid_pressure = physics.string("pressure") == "hybrid";
+  config.rest_threshold = physics.real("rest_threshold");
+  config.hybrid_pressure = physics.string("pressure") == "well_balanced";
   config.sort.every_steps = neighbour.integer("sort_every");
   config.sort.skin_fraction = neighbour.real("skin");
   config.sort.h_growth = neighbour.real("h_growth");
@@ -207,11 +207,16 @@ Simulation::Simulation(const io::CaseFile& case_file) : case_file_(case_file) {
   for (const io::Params& p : root.table_array("profile")) {
     if (p.string("reach").empty()) p.fail("reach", "2D profiles need a 2D region; give the reach of a 1D profile");
     auto* reaches = dynamic_cast<const swe1d::ReachModel*>(models_.front().get());
+    std::size_t r = 0;
     try {
-      reaches->reach_index(p.string("reach"));
+      r = reaches->reach_index(p.string("reach"));
     } catch (const InputError& e) {
       p.fail("reach", e.what());
     }
+    const real length = reaches->reach(r).length();
+    if (p.real("from") < 0 || p.real("from") > length) p.fail("from", "is outside the reach (0 to " + std::to_string(length) + " m)");
+    if (p.real("to") > length) p.fail("to", "is past the reach end (" + std::to_string(length) + " m)");
+    if (p.real("to") >= 0 && p.real("to") <= p.real("from")) p.fail("to", "must be greater than 'from'");
     for (real t : p.reals("times"))
       if (t < 0) p.fail("times", "times must be >= 0");
   }

@@ -32,8 +32,8 @@ FieldRegistry make_registry() {
   hot("sg", "m", "global chainage (reach offset + s), the neighbour-search coordinate", 1e30);
   hot("h", "m", "smoothing length", 1, true);
   hot("m", "m^3", "water volume carried by the particle (constant)", 0, true);
-  hot("u", "m/s", "velocity along the reach");
-  hot("A", "m^2", "wetted cross-section area", 1);
+  hot("u", "m/s", "velocity along the reach", 0, true);
+  hot("A", "m^2", "wetted cross-section area", 1, true);
   hot("level", "m", "water-surface level d + zb", 0, true);
   hot("c", "m/s", "celerity sqrt(g A / B)");
   hot("phi", "1", "compression switch: weight of the conservative pressure form");
@@ -58,7 +58,6 @@ FieldRegistry make_registry() {
   cold("blend_t", "1", "weight of the next station");
   cold("radius", "m", "hydraulic radius A / P", 1);
   cold("manning", "s/m^(1/3)", "Manning n of the particle's reach");
-  // The HDF5 output names the velocity u and the area A: flag them as output too.
   return r;
 }
 
@@ -85,6 +84,9 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
         throw InputError("two reaches are named '" + reaches_[r].reach->name() + "'");
   }
   offset_.assign(reaches_.size(), 0);
+  // A particle whose volume is a sliver (a segment cut by a shoreline) would get a tiny h and
+  // see no neighbour: h never drops below half the reach's nominal smoothing length.
+  for (const ReachSetup& setup : reaches_) h_floor_.push_back(0.5 * config_.h_factor * setup.spacing);
   for (std::size_t r = 0; r < reaches_.size(); ++r) place_particles(r);
 
   // Largest initial h sets the cap; reaches are then laid out along one global axis with
@@ -169,7 +171,9 @@ void ReachModel::place_particles(std::size_t r) {
         return cumulative[q] + (pos - static_cast<real>(q)) * (cumulative[q + 1] - cumulative[q]);
       };
       const real volume = at(b) - at(a);
-      if (volume > 1e-12 * total) placed.emplace_back(0.5 * (a + b), volume);
+      // At the volume centroid of the segment: mid-segment where it is all wet, on the wet
+      // part where a shoreline crosses it, so the particle's area comes from a wet place.
+      if (volume > 1e-12 * total) placed.emplace_back(s_of_volume(at(a) + 0.5 * volume), volume);
     }
   }
   const std::size_t first = store_.append(placed.size());
@@ -187,7 +191,7 @@ void ReachModel::place_particles(std::size_t r) {
     store_.data(f_.u)[i] = v;
     store_.data(f_.reach)[i] = static_cast<real>(r);
     store_.data(f_.manning)[i] = setup.manning;
-    store_.data(f_.h)[i] = config_.h_factor * placed[k].second / a;
+    store_.data(f_.h)[i] = std::max(config_.h_factor * placed[k].second / a, h_floor_[r]);
     store_.data(f_.inv_l)[i] = 1;
     store_.data(f_.inv_lbar)[i] = 1;
   }
@@ -242,7 +246,8 @@ void ReachModel::derive_particle_state() {
       store_.data(f_.c)[i] = std::sqrt(g * A / B);
       store_.data(f_.radius)[i] = sections.hydraulic_radius(blend, d);
       if (!config_.depth_by_summation)
-        store_.data(f_.h)[i] = std::min(config_.h_factor * store_.data(f_.m)[i] / A, h_limit);
+        store_.data(f_.h)[i] =
+            std::min(std::max(config_.h_factor * store_.data(f_.m)[i] / A, h_floor_[r]), h_limit);
     }
   });
 }
@@ -257,14 +262,14 @@ struct ParticleI {
 
 template <class T>
 struct MomentSums {
-  T l = T(0), lbar = T(0), div = T(0);
+  T l = T(0), lbar = T(0), div = T(0), grad_level = T(0);
 };
 
-/// Pass 1 pair body: gradient renormalisation sums (own h and pair-mean h) and the velocity
-/// divergence sum (difference form).
+/// Pass 1 pair body: gradient renormalisation sums (own h and pair-mean h), the velocity
+/// divergence and the level gradient (difference forms).
 template <class T, class Mask>
 inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& sj, const T& uj, const T& mj,
-                        const T& Aj, const T& hj, const Mask& lanes) {
+                        const T& Aj, const T& hj, const T& levelj, const Mask& lanes) {
   const T r = i.s - sj;
   const T ar = xsimd::abs(r);
   const T F = Kernel::gradient_factor(ar, i.inv_h);
@@ -273,6 +278,7 @@ inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& sj, 
   acc.l -= select(lanes, Vj * r * r * F, T(0));
   acc.lbar -= select(lanes, Vj * r * r * Fbar, T(0));
   acc.div += select(lanes, Vj * (uj - i.u) * r * F, T(0));
+  acc.grad_level += select(lanes, Vj * (levelj - i.level) * r * F, T(0));
 }
 
 template <class T>
@@ -290,7 +296,6 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, cons
   const T h_ij = T(0.5) * (i.h + hj);
   const T c_ij = T(0.5) * (i.c + cj);
   const T A_ij = T(0.5) * (i.A + Aj);
-  const T Fi = Kernel::gradient_factor(ar, i.inv_h);
   const T Fij = Kernel::gradient_factor(ar, T(1) / h_ij);
   const T Vj = mj / Aj;
   const T uij = i.u - uj;
@@ -298,15 +303,15 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, cons
   // Level diffusion, Laplacian in Brookshaw's form 2 sum V_j (psi_i - psi_j) F_ij.
   const T diffusion = T(2 * beta) * h_ij * c_ij * Vj * T(0.5) * (i.B + Bj) * (i.level - levelj) * Fij;
 
-  // Level-difference form, renormalised: exactly zero for a flat water surface.
-  const T level_difference = T(-g) * Vj * (levelj - i.level) * r * Fi * i.inv_l;
-  // Conservative form with the pair-mean renormalisation (symmetric, so pair forces stay
-  // antisymmetric): -(V_j / A_i)(P_i + P_j) W'_ij / Lbar_ij, plus the bed with the same weights.
+  // Pressure, one formula for both forms (see the header):
+  //   -(V_j / A_i) [2 psi_ij P_i + g A_ij (level_j - level_i)] W'_ij(h_ij) / Lbar_ij.
+  // With psi = 1 it is the conservative P_i + P_j form on a flat prismatic bed (there
+  // P_j - P_i = g A_ij (d_j - d_i) exactly for a rectangle); with psi = 0 it is the level-
+  // difference form, exactly zero for a flat water surface over any bed and section.
   const T inv_lbar_ij = T(2) / (T(1) / i.inv_lbar + T(1) / inv_lbarj);
-  const T grad_ij = r * Fij * inv_lbar_ij;
-  const T conservative = -(Vj / i.A) * ((i.P + Pj) + T(g) * (zbj - i.zb) * A_ij) * grad_ij;
-  const T phi = xsimd::max(i.phi, phij);
-  T du = (T(1) - phi) * level_difference + phi * conservative;
+  // psi is particle i's own switch for the whole sum: the regulariser 2 P_i sum_j V_j W'_ij
+  // cancels only over a full neighbourhood, so it must not be weighted pair by pair.
+  T du = -(Vj / i.A) * (T(2) * i.phi * i.P + T(g) * A_ij * (levelj - i.level)) * r * Fij * inv_lbar_ij;
 
   // Monaghan viscosity for approaching pairs, conservative with m_j and the mean area.
   const T approach = uij * r;
@@ -332,6 +337,7 @@ void ReachModel::pass_kernel_moments() {
   const real* A = store_.data(f_.A);
   const real* h = store_.data(f_.h);
   const real* c = store_.data(f_.c);
+  const real* level = store_.data(f_.level);
   const real g = config_.gravity;
   std::vector<MomentSums<real>> ghost(store_.size());
   // Mirror ghosts at walls (scalar: only a few particles).
@@ -340,30 +346,38 @@ void ReachModel::pass_kernel_moments() {
       const IndexRange zone = wall_zone(r, upstream);
       const real wall = wall_position(r, upstream);
       for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
-        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, 0, 0, 0, 0, 0, 1, 1};
+        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1};
         for (ParticleIndex j = zone.begin; j < zone.end; ++j)
-          moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], true);
+          moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], level[j], true);
       }
     }
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     using T = real_batch;
-    const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(0), T(0), T(0), T(0), T(0), T(1), T(1)};
+    const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]),     T(h[i]), T(1 / h[i]), T(0), T(level[i]),
+                          T(0),     T(0),    T(0),    T(0),     T(1),    T(1)};
     MomentSums<T> acc;
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
-                  lanes);
+                  load_at<T>(level, j), lanes);
     });
     const real l = horizontal_sum(acc.l) + ghost[i].l;
     const real lbar = horizontal_sum(acc.lbar) + ghost[i].lbar;
     const real div = horizontal_sum(acc.div) + ghost[i].div;
+    const real grad_level = (horizontal_sum(acc.grad_level) + ghost[i].grad_level) / std::max(l, real(0.25));
     // At a shoreline the neighbourhood is one-sided and L falls: bound the correction.
     const real inv_l = 1 / std::max(l, real(0.25));
     const real inv_lbar = 1 / std::max(lbar, real(0.25));
     const real div_u = div * inv_l;
-    const real phi =
-        config_.hybrid_pressure
-            ? std::clamp(-h[i] * div_u / (config_.shock_switch * std::max(c[i], real(1e-12))), real(0), real(1))
-            : real(1);
+    // Rest switch: the regulariser (the conservative form's P_i term) fades out where the
+    // water is at rest, with a flat surface (|u|/c and h |d level/ds| / d both below
+    // rest_threshold); there the level-difference form is exactly balanced.
+    const real departure = std::max(std::abs(u[i]) / std::max(c[i], real(1e-12)),
+                                    h[i] * std::abs(grad_level) / std::max(store_.data(f_.d)[i], real(1e-12)));
+    // Quadratic in the departure: a switch linear in u would turn the O(1) regulariser
+    // imbalance at a shoreline into a force proportional to u, i.e. exponential growth of
+    // round-off; with the square, round-off (1e-16) stays round-off.
+    const real ratio = std::min(departure / config_.rest_threshold, real(1));
+    const real phi = config_.hybrid_pressure ? ratio * ratio : real(1);
     const std::size_t reach = reach_of(i);
     const StationSeries& sections = reaches_[reach].reach->sections();
     const SectionBlend blend{static_cast<std::uint32_t>(store_.data(f_.blend_k)[i]), store_.data(f_.blend_t)[i]};

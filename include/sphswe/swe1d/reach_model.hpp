@@ -72,8 +72,8 @@ struct Solver1DConfig {
   bool depth_by_summation = false;
   real h_factor = 1.3;       ///< h = h_factor * m / A
   real h_cap_factor = 2.0;   ///< h <= h_cap_factor * largest initial h
-  bool hybrid_pressure = false;  ///< blend in the level-difference form away from compression
-  real shock_switch = 0.1;   ///< compression h |du/ds| / c at which the pressure is fully conservative
+  bool hybrid_pressure = true;  ///< fade the regulariser out at rest (exact lake at rest)
+  real rest_threshold = 1e-3;   ///< |u|/c and h |d level/ds| / d below which water counts as at rest
   int summation_iterations = 20;
   real summation_tolerance = 1e-10;
   SortPolicy sort;
@@ -130,6 +130,7 @@ class ReachModel final : public sim::Model {
 
   std::vector<ReachSetup> reaches_;
   std::vector<real> offset_;  ///< global chainage of each reach's s = 0
+  std::vector<real> h_floor_;  ///< smallest h per reach (m)
   Solver1DConfig config_;
   ParticleStore store_;
   Fields f_{};
