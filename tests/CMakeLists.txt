@@ -9,6 +9,7 @@ foreach(source IN LISTS SPHSWE_TEST_SOURCES)
   get_filename_component(area "${area_dir}" NAME)
   add_executable(${unit} "${source}" $<TARGET_OBJECTS:sphswe_doctest_main>)
   target_link_libraries(${unit} PRIVATE sphswe_engine doctest::doctest)
+  target_include_directories(${unit} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(${unit} PRIVATE
     SPHSWE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     SPHSWE_CLI_PATH="$<TARGET_FILE:sphswe>"

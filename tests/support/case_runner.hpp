@@ -1,0 +1,44 @@
+#pragma once
+// Runs a case from cases/ in-process (quiet, into a fresh temporary folder) and keeps the
+// Simulation, so a test can sample the final state and read the outputs.
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sphswe/io/case_file.hpp"
+#include "sphswe/sim/case_schema.hpp"
+#include "sphswe/sim/simulation.hpp"
+
+namespace sphswe::testing {
+
+struct CaseRun {
+  std::unique_ptr<sim::Simulation> simulation;
+  sim::RunSummary summary;
+  std::filesystem::path out_dir;
+  const sim::Model& model(std::size_t k = 0) const { return *simulation->models().at(k); }
+};
+
+inline std::filesystem::path case_path(const std::string& name) {
+  return std::filesystem::path(SPHSWE_CASES_DIR) / name / "case.toml";
+}
+
+inline CaseRun run_case(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  static std::atomic<int> counter{0};
+  CaseRun run;
+  run.out_dir = std::filesystem::temp_directory_path() /
+                ("sphswe_test_" + name + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  std::filesystem::remove_all(run.out_dir);
+  const io::CaseFile file = io::load_case(case_path(name), sim::case_schema(), overrides);
+  run.simulation = std::make_unique<sim::Simulation>(file);
+  sim::RunOptions options;
+  options.out_dir = run.out_dir;
+  options.quiet = true;
+  run.summary = run.simulation->run(options);
+  return run;
+}
+
+}  // namespace sphswe::testing

@@ -1,0 +1,75 @@
+// 1D model against closed-form solutions (MODEL.md sections 3 and 6): Stoker's wet dam break
+// with a convergence check (the test that exposes both traps of MODEL.md section 3), the lake
+// at rest over an uneven bed, and volume conservation of closed runs. Each prints its figures.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "sphswe/swe1d/reach_model.hpp"
+#include "support/analytic_solutions.hpp"
+#include "support/case_runner.hpp"
+
+using namespace sphswe;
+using sphswe::testing::run_case;
+
+namespace {
+
+/// Mean |d - d_exact| over [0, 1000] m at 2001 points, sampled from the particles.
+double mean_depth_error(const sim::Model& model, const std::function<double(double)>& exact) {
+  double sum = 0;
+  const int samples = 2001;
+  for (int k = 0; k < samples; ++k) {
+    const double s = 1000.0 * k / (samples - 1);
+    const auto v = model.sample({"channel", s, 0, 0});
+    sum += std::abs(v[0] - exact(s));
+  }
+  return sum / samples;
+}
+
+}  // namespace
+
+TEST_CASE("wet dam break: Stoker at t = 20 s, converging as the spacing halves") {
+  const testing::Stoker stoker(10, 1, 500, 9.81);
+  CHECK(stoker.hm == doctest::Approx(3.9617).epsilon(1e-4));
+  std::vector<double> errors;
+  std::printf("wet dam break (Stoker, t = 20 s): spacing at the 10 m side, particles, mean |d - d_exact|\n");
+  for (const char* spacing : {"1.0", "0.5", "0.25", "0.125"}) {
+    const auto run = run_case("dambreak_wet_1d", {std::string("reach[0].spacing=") + spacing});
+    const double error = mean_depth_error(run.model(), [&](double s) { return stoker.depth(s, 20.0); });
+    std::printf("  %-6s %5zu  %.4f m   (volume closure %.1e, wall %.2f s)\n", spacing, run.summary.particles_1d, error,
+                run.summary.worst_relative_closure, run.summary.wall_seconds);
+    errors.push_back(error);
+    if (std::string(spacing) == "0.5") {
+      CHECK(run.summary.particles_1d <= 2000);
+      CHECK(error <= 0.02);
+      // Trap (a): the middle state is right only with a momentum-conserving pressure term.
+      const double middle = run.model().sample({"channel", 600, 0, 0})[0];
+      std::printf("  middle state at s = 600 m: %.4f m (exact %.4f m)\n", middle, stoker.hm);
+      CHECK(std::abs(middle - stoker.hm) < 0.01 * stoker.hm);
+    }
+    CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-12);
+  }
+  // Trap (b) would show as an error that stops falling: it must keep falling.
+  for (std::size_t k = 1; k < errors.size(); ++k) CHECK(errors[k] < 0.85 * errors[k - 1]);
+}
+
+TEST_CASE("lake at rest over a bump, a step and an emerged bump in a varying trapezoid stays at rest") {
+  const auto run = run_case("still_water_1d");
+  const auto& model = dynamic_cast<const swe1d::ReachModel&>(run.model());
+  const auto& store = model.store();
+  const auto& f = model.fields();
+  double max_u = 0, max_level = 0;
+  for (std::size_t i = 0; i < store.size(); ++i) {
+    max_u = std::max(max_u, std::abs(store.data(f.u)[i]));
+    max_level = std::max(max_level, std::abs(store.data(f.level)[i] - 1.0));
+  }
+  std::printf("still water after %.0f s: max |u| = %.2e m/s, max |level - 1 m| = %.2e m over %zu wet particles\n",
+              run.summary.simulated_time, max_u, max_level, store.size());
+  CHECK(run.summary.simulated_time == doctest::Approx(200));
+  CHECK(max_u <= 1e-6);
+  CHECK(max_level <= 1e-6);
+  CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-12);
+}
