@@ -65,6 +65,18 @@ std::size_t ParticleStore::append(std::size_t count) {
   return first;
 }
 
+std::size_t ParticleStore::append_copies(std::span<const ParticleIndex> sources) {
+  for (ParticleIndex k : sources)
+    if (k >= size_) throw std::out_of_range("particle store: copy of an index past the end");
+  const std::vector<ParticleIndex> from(sources.begin(), sources.end());  // survives a regrow
+  const std::size_t first = append(from.size());
+  for (FieldId f = 0; f < registry_.size(); ++f) {
+    real* data = field_pointer(f);
+    for (std::size_t k = 0; k < from.size(); ++k) data[first + k] = data[from[k]];
+  }
+  return first;
+}
+
 void ParticleStore::mark_for_removal(std::size_t index) {
   if (index >= size_) throw std::out_of_range("particle store: removal of index past the end");
   if (removal_mark_[index] == 0) {

@@ -71,7 +71,9 @@ void CellGrid::bin(int dimension, const real* x, const real* y, std::size_t n, r
     if (removal_marks && removal_marks[i]) continue;
     const std::uint64_t key = key_of_point(x[i], dimension == 2 ? y[i] : 0);
     if (key == ~std::uint64_t{0})
-      throw std::runtime_error("cell grid: particle far outside the domain (position " + std::to_string(x[i]) + ")");
+      throw std::runtime_error("cell grid: particle " + std::to_string(i) + " at " + std::to_string(x[i]) +
+                               " is more than 2^30 cells (cell size " + std::to_string(cell_size) +
+                               " m) from the lowest particle at " + std::to_string(origin_x_ + cell_size));
     keys_[count] = key;
     new_to_old_[count] = static_cast<ParticleIndex>(i);
     max_key = std::max(max_key, key);

@@ -16,7 +16,7 @@ NeighbourSearch::NeighbourSearch(int dimension, SortPolicy policy) : dimension_(
   if (policy.every_steps < 1) throw std::logic_error("neighbour search: every_steps must be >= 1");
 }
 
-bool NeighbourSearch::update(ParticleStore& store, FieldId x, FieldId y, FieldId h, real lookahead) {
+bool NeighbourSearch::update(ParticleStore& store, FieldId x, FieldId y, FieldId h, real lookahead, real h_wanted) {
   const std::size_t n = store.size();
   const real* px = store.data(x);
   const real* py = dimension_ == 2 ? store.data(y) : nullptr;
@@ -48,14 +48,15 @@ bool NeighbourSearch::update(ParticleStore& store, FieldId x, FieldId y, FieldId
       });
   max_displacement_ = std::sqrt(e.displacement2);
   ++updates_since_sort_;
+  const real h_max = std::max(e.h_max, std::min(h_wanted, h_cap));
 
   const real cell = grid_.cell_size();
-  const bool skin_broken = 2 * e.h_max + 2 * (max_displacement_ + lookahead) > cell;
+  const bool skin_broken = 2 * h_max + 2 * (max_displacement_ + lookahead) > cell;
   // Cells far larger than needed waste pair checks: re-size when h has shrunk a lot.
-  const bool cells_too_coarse = 2 * e.h_max < 0.5 * cell * (1 - policy_.skin_fraction);
+  const bool cells_too_coarse = 2 * h_max < 0.5 * cell * (1 - policy_.skin_fraction);
   const bool sorted = resort_requested_ || !same_particles || skin_broken || cells_too_coarse ||
                       updates_since_sort_ >= policy_.every_steps;
-  if (sorted) resort(store, x, y, h, e.h_max);
+  if (sorted) resort(store, x, y, h, h_max);
   h_limit_ = std::min(policy_.h_cap, grid_.cell_size() / 2 - max_displacement_ - lookahead);
   return sorted;
 }

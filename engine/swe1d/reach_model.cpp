@@ -87,6 +87,7 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
   // A particle whose volume is a sliver (a segment cut by a shoreline) would get a tiny h and
   // see no neighbour: h never drops below half the reach's nominal smoothing length.
   for (const ReachSetup& setup : reaches_) h_floor_.push_back(0.5 * config_.h_factor * setup.spacing);
+  min_split_volume_.assign(reaches_.size(), 0);
   for (std::size_t r = 0; r < reaches_.size(); ++r) place_particles(r);
 
   // Largest initial h sets the cap; reaches are then laid out along one global axis with
@@ -103,8 +104,12 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
     offset_[r] = next;
     next += reaches_[r].reach->length() + gap;
   }
-  for (std::size_t i = 0; i < store_.size(); ++i)
+  for (std::size_t i = 0; i < store_.size(); ++i) {
     store_.data(f_.sg)[i] = offset_[reach_of(i)] + store_.data(f_.s)[i];
+    // Splitting stops at a millionth of the largest initial volume of the reach.
+    const std::size_t r = reach_of(i);
+    min_split_volume_[r] = std::max(min_split_volume_[r], 1e-6 * store_.data(f_.m)[i]);
+  }
 }
 
 std::size_t ReachModel::reach_index(const std::string& name) const {
@@ -216,8 +221,50 @@ IndexRange ReachModel::wall_zone(std::size_t r, bool upstream) const noexcept {
   return grid.particles_in_key_range(static_cast<std::uint64_t>(c_lo), static_cast<std::uint64_t>(c_hi));
 }
 
+void ReachModel::split_thin_particles() {
+  // A particle stretched so thin that its h would pass the cap (a front running onto a dry
+  // bed, a shoreline) splits in two: half the volume each, at the centroids of the two halves
+  // of its length m/A, same velocity and area (volume, momentum and centroid are kept; after
+  // Vacondio, Rogers & Stansby 2012, reduced to 1D). The cap then never binds, and the thin
+  // edge of the water keeps its resolution instead of coasting on isolated particles.
+  const std::size_t n = store_.size();
+  real *m = store_.data(f_.m), *A = store_.data(f_.A), *sg = store_.data(f_.sg);
+  std::vector<ParticleIndex> thin;
+  for (std::size_t i = 0; i < n; ++i)
+    if (config_.h_factor * m[i] / A[i] > h_cap_ && m[i] > min_split_volume_[reach_of(i)])
+      thin.push_back(static_cast<ParticleIndex>(i));
+  if (thin.empty()) return;
+  const std::size_t first = store_.append_copies(thin);
+  m = store_.data(f_.m);
+  A = store_.data(f_.A);
+  sg = store_.data(f_.sg);
+  real* h = store_.data(f_.h);
+  for (std::size_t k = 0; k < thin.size(); ++k) {
+    const std::size_t parent = thin[k], child = first + k;
+    const std::size_t r = reach_of(parent);
+    const real quarter = 0.25 * m[parent] / A[parent];
+    const real lo = wall_position(r, true), hi = wall_position(r, false);
+    const real centre = sg[parent];
+    sg[parent] = std::clamp(centre - quarter, lo + 1e-9 * (hi - lo), hi);
+    sg[child] = std::clamp(centre + quarter, lo, hi - 1e-9 * (hi - lo));
+    m[parent] *= 0.5;
+    m[child] = m[parent];
+    h[parent] = h[child] = std::min(std::max(config_.h_factor * m[parent] / A[parent], h_floor_[r]), h_cap_);
+  }
+  split_count_ += thin.size();
+}
+
 void ReachModel::update_neighbours(real lookahead) {
-  search_.update(store_, f_.sg, f_.sg, f_.h, lookahead);
+  // Healthy positions first: a non-finite one would otherwise surface as a binning error.
+  check_health(last_time_);
+  if (config_.split_thin && !config_.depth_by_summation) split_thin_particles();
+  // The smoothing lengths the particles want (before the grid's clamp) size the grid.
+  const std::size_t n = store_.size();
+  const real *m = store_.data(f_.m), *A = store_.data(f_.A);
+  real wanted = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    wanted = std::max(wanted, std::max(config_.h_factor * m[i] / A[i], h_floor_[reach_of(i)]));
+  search_.update(store_, f_.sg, f_.sg, f_.h, lookahead, config_.depth_by_summation ? 0 : wanted);
 }
 
 void ReachModel::derive_particle_state() {
@@ -262,7 +309,7 @@ struct ParticleI {
 
 template <class T>
 struct MomentSums {
-  T l = T(0), lbar = T(0), div = T(0), grad_level = T(0);
+  T l = T(0), lbar = T(0), div = T(0), grad_level = T(0), edge = T(0);
 };
 
 /// Pass 1 pair body: gradient renormalisation sums (own h and pair-mean h), the velocity
@@ -279,6 +326,7 @@ inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& sj, 
   acc.lbar -= select(lanes, Vj * r * r * Fbar, T(0));
   acc.div += select(lanes, Vj * (uj - i.u) * r * F, T(0));
   acc.grad_level += select(lanes, Vj * (levelj - i.level) * r * F, T(0));
+  acc.edge += select(lanes, Vj * r * Fbar, T(0));  // sum V_j W'_ij: zero inside, one-sided at an edge
 }
 
 template <class T>
@@ -366,13 +414,25 @@ void ReachModel::pass_kernel_moments() {
     const real grad_level = (horizontal_sum(acc.grad_level) + ghost[i].grad_level) / std::max(l, real(0.25));
     // At a shoreline the neighbourhood is one-sided and L falls: bound the correction.
     const real inv_l = 1 / std::max(l, real(0.25));
-    const real inv_lbar = 1 / std::max(lbar, real(0.25));
+    // The pressure renormalisation is bounded tighter: at an edge a large pair factor would
+    // over-weight the few neighbours present and turn the outward push around.
+    const real inv_lbar = 1 / std::clamp(lbar, real(0.8), real(1.25));
     const real div_u = div * inv_l;
     // Rest switch: the regulariser (the conservative form's P_i term) fades out where the
     // water is at rest, with a flat surface (|u|/c and h |d level/ds| / d both below
     // rest_threshold); there the level-difference form is exactly balanced.
-    const real departure = std::max(std::abs(u[i]) / std::max(c[i], real(1e-12)),
-                                    h[i] * std::abs(grad_level) / std::max(store_.data(f_.d)[i], real(1e-12)));
+    const real d_i = std::max(store_.data(f_.d)[i], real(1e-12));
+    real departure = std::max(std::abs(u[i]) / std::max(c[i], real(1e-12)), h[i] * std::abs(grad_level) / d_i);
+    // At an edge of the water (a one-sided neighbourhood) the regulariser pushes outwards. That
+    // is a shoreline at rest only if the bed a kernel support ahead rises above the level;
+    // otherwise (a dam-break front, water above a lower bed) the water is not at rest.
+    const real edge = (horizontal_sum(acc.edge) + ghost[i].edge) * h[i];
+    if (config_.hybrid_pressure && std::abs(edge) > 0.05) {
+      const std::size_t r = reach_of(i);
+      const Reach& reach_i = *reaches_[r].reach;
+      const real ahead = std::clamp(sg[i] - offset_[r] - std::copysign(2 * h[i], edge), real(0), reach_i.length());
+      departure = std::max(departure, std::abs(edge) * std::max(real(0), level[i] - reach_i.bed(ahead)) / d_i);
+    }
     // Quadratic in the departure: a switch linear in u would turn the O(1) regulariser
     // imbalance at a shoreline into a force proportional to u, i.e. exponential growth of
     // round-off; with the square, round-off (1e-16) stays round-off.
@@ -590,6 +650,7 @@ StageSpec ReachModel::stage(sim::StepPhase phase, const sim::StepContext& contex
     case sim::StepPhase::neighbours:
       return {"1d.neighbours", {"1d.state", "step"}, {"1d.order", "1d.state", "1d.state0", "1d.rates", "1d.derived"},
               [this, ctx] {
+                last_time_ = ctx->time;
                 real umax = 0;
                 for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, std::abs(store_.data(f_.u)[i]));
                 update_neighbours(1.5 * umax * ctx->dt);

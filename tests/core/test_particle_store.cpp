@@ -94,3 +94,22 @@ TEST_CASE("apply_permutation moves every field and drops marked particles") {
   std::vector<ParticleIndex> wrong_length(3);
   CHECK_THROWS_AS(store.apply_permutation(wrong_length), std::logic_error);
 }
+
+TEST_CASE("append_copies duplicates every field with fresh ids") {
+  ParticleStore store("particles2d", make_registry());
+  store.append(3);
+  const FieldId x = store.registry().require("x"), zb = store.registry().require("zb");
+  for (std::size_t k = 0; k < 3; ++k) {
+    store.data(x)[k] = 10.0 + k;
+    store.data(zb)[k] = -1.0 - k;
+  }
+  const std::vector<ParticleIndex> sources{2, 0, 2};
+  const std::size_t first = store.append_copies(sources);
+  CHECK(first == 3);
+  CHECK(store.size() == 6);
+  CHECK(store.data(x)[3] == 12.0);
+  CHECK(store.data(zb)[4] == -1.0);
+  CHECK(store.data(x)[5] == 12.0);
+  CHECK(store.ids()[5] == 5);
+  CHECK_THROWS_AS(store.append_copies(std::vector<ParticleIndex>{99}), std::out_of_range);
+}

@@ -53,6 +53,10 @@ class ParticleStore {
   /// returns the index of the first. The caller fills in the fields.
   std::size_t append(std::size_t count);
 
+  /// Appends copies of the given particles (every field), with fresh ids; returns the index
+  /// of the first copy. Particle splitting and buffer layers start from such copies.
+  std::size_t append_copies(std::span<const ParticleIndex> sources);
+
   /// Flags a particle for removal; it keeps its slot (and its fields) until remove_marked()
   /// or the next apply_permutation(), which drop it, so indices stay valid within a step.
   void mark_for_removal(std::size_t index);

@@ -33,7 +33,9 @@ class NeighbourSearch {
   /// the store's order changed and marked particles are gone). `y` is ignored in 1D.
   /// `lookahead` is how far particles may still move before the next update (max |u| dt
   /// of the coming step), so the grid stays valid through it.
-  bool update(ParticleStore& store, FieldId x, FieldId y, FieldId h, real lookahead = 0);
+  /// `h_wanted` is the largest smoothing length the model would like (before clamping to
+  /// h_limit()); the grid is sized for at least that, so clamping never feeds on itself.
+  bool update(ParticleStore& store, FieldId x, FieldId y, FieldId h, real lookahead = 0, real h_wanted = 0);
   /// Largest smoothing length the grid can serve until the next update (m): a model clamps
   /// its h to min(h_cap, h_limit()) so no neighbour can be missed.
   real h_limit() const noexcept { return h_limit_; }

@@ -74,6 +74,7 @@ struct Solver1DConfig {
   real h_cap_factor = 2.0;   ///< h <= h_cap_factor * largest initial h
   bool hybrid_pressure = true;  ///< fade the regulariser out at rest (exact lake at rest)
   real rest_threshold = 1e-3;   ///< |u|/c and h |d level/ds| / d below which water counts as at rest
+  bool split_thin = true;    ///< split particles whose h would pass the cap (fronts, shorelines)
   int summation_iterations = 20;
   real summation_tolerance = 1e-10;
   SortPolicy sort;
@@ -103,6 +104,7 @@ class ReachModel final : public sim::Model {
   const Reach& reach(std::size_t r) const { return *reaches_[r].reach; }
   std::size_t reach_count() const noexcept { return reaches_.size(); }
   const NeighbourSearch& neighbour_search() const noexcept { return search_; }
+  std::size_t split_count() const noexcept { return split_count_; }
   /// Runs neighbour update + rates now (tests and tools; the stages do this in a run).
   void compute_rates();
   /// One whole step outside the stage graph (tests).
@@ -116,6 +118,7 @@ class ReachModel final : public sim::Model {
 
  private:
   void place_particles(std::size_t r);
+  void split_thin_particles();
   void update_neighbours(real lookahead);
   void derive_particle_state();
   void pass_kernel_moments();
@@ -131,12 +134,14 @@ class ReachModel final : public sim::Model {
   std::vector<ReachSetup> reaches_;
   std::vector<real> offset_;  ///< global chainage of each reach's s = 0
   std::vector<real> h_floor_;  ///< smallest h per reach (m)
+  std::vector<real> min_split_volume_;  ///< no split below this volume, per reach (m^3)
+  std::size_t split_count_ = 0;
   Solver1DConfig config_;
   ParticleStore store_;
   Fields f_{};
   NeighbourSearch search_;
   real h_cap_ = 0;
-  real lookahead_ = 0;
+  real last_time_ = 0;  ///< start time of the current step, for diagnostics
 };
 
 }  // namespace sphswe::swe1d
