@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <sstream>
 
 #include "sphswe/core/aligned_buffer.hpp"
 #include "sphswe/sph/wendland_kernel.hpp"
@@ -34,7 +35,9 @@ static void BM_wendland(benchmark::State& state) {
   state.counters["evaluations/s"] = benchmark::Counter(static_cast<double>(n) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["ns/evaluation"] = benchmark::Counter(static_cast<double>(n) * 1e-9,
                                                        benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.SetLabel(std::string("xsimd ") + simd_arch_name() + (Simd ? " SIMD" : " scalar"));
+  std::ostringstream label;
+  label << "xsimd " << simd_arch_name() << (Simd ? " SIMD" : " scalar");
+  state.SetLabel(label.str());
 }
 // The compiler may auto-vectorise the scalar loop too; "scalar" means the real-typed template.
 BENCHMARK(BM_wendland<1, false>);

@@ -85,7 +85,7 @@ static void BM_traverse_sorted(benchmark::State& state) {
   const double pairs = static_cast<double>(count_candidate_pairs(search.grid()));
   state.counters["candidate_pairs/particle"] = pairs / static_cast<double>(n);
   state.counters["pairs/s"] = benchmark::Counter(pairs * state.iterations(), benchmark::Counter::kIsRate);
-  state.SetLabel(std::string("xsimd ") + simd_arch_name() + (std::is_same_v<T, real> ? " scalar" : " SIMD"));
+  bench::add_arch_label(state, std::is_same_v<T, real> ? " scalar" : " SIMD");
 }
 BENCHMARK(BM_traverse_sorted<real>)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_traverse_sorted<real_batch>)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -118,7 +118,7 @@ static void BM_traverse_shuffled(benchmark::State& state) {
   }
   const double pairs = static_cast<double>(count_candidate_pairs(grid));
   state.counters["pairs/s"] = benchmark::Counter(pairs * state.iterations(), benchmark::Counter::kIsRate);
-  state.SetLabel(std::string("xsimd ") + simd_arch_name() + " scalar, shuffled memory order");
+  bench::add_arch_label(state, " scalar, shuffled memory order");
 }
 BENCHMARK(BM_traverse_shuffled)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 

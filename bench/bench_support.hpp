@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "sphswe/core/particle_store.hpp"
@@ -18,7 +19,11 @@ inline ParticleStore make_lattice_2d(std::size_t n, int extra_fields, std::uint6
   r.add({"y", "m", "y", FieldAccess::hot, 1e30});
   r.add({"h", "m", "smoothing length", FieldAccess::hot, 1});
   r.add({"m", "m^3", "volume", FieldAccess::hot, 0});
-  for (int k = 0; k < extra_fields; ++k) r.add({"f" + std::to_string(k), "1", "payload", FieldAccess::cold, 0});
+  for (int k = 0; k < extra_fields; ++k) {
+    std::string name = "f";
+    name += std::to_string(k);
+    r.add({name, "1", "payload", FieldAccess::cold, 0});
+  }
   ParticleStore store("particles2d", std::move(r));
   store.append(n);
   const std::size_t side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
@@ -45,6 +50,12 @@ inline benchmark::Counter ns_per_item(std::size_t items_per_iteration) {
                             benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-inline void add_arch_label(benchmark::State& state) { state.SetLabel(std::string("xsimd ") + simd_arch_name()); }
+/// Label naming the xsimd architecture that ran, plus a note (built with a stream: GCC 12's
+/// -Wrestrict misfires on chained std::string operator+, GCC PR 105329).
+inline void add_arch_label(benchmark::State& state, const char* note = "") {
+  std::ostringstream label;
+  label << "xsimd " << simd_arch_name() << note;
+  state.SetLabel(label.str());
+}
 
 }  // namespace sphswe::bench
