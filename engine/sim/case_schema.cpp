@@ -27,7 +27,11 @@ TableSpec build_schema() {
                  "continuity")
           .one_of({"continuity", "summation"}),
       real_key("h_factor", "1", "smoothing length over particle spacing", 1.3).range(0.8, 3),
-      real_key("h_cap_factor", "1", "cap on h as a multiple of the largest initial h", 2.0).at_least(1),
+      real_key("h_cap_factor", "1",
+               "cap on h as a multiple of the largest initial h (cells follow the capped h; thinner "
+               "particles split)",
+               8.0)
+          .at_least(1),
       bool_key("split", "split particles whose h would pass the cap (thin fronts and shorelines keep resolution)",
                true),
       string_key("pressure",

@@ -359,10 +359,15 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, cons
   const T inv_lbar_ij = T(2) / (T(1) / i.inv_lbar + T(1) / inv_lbarj);
   // psi is particle i's own switch for the whole sum: the regulariser 2 P_i sum_j V_j W'_ij
   // cancels only over a full neighbourhood, so it must not be weighted pair by pair.
-  T du = -(Vj / i.A) * (T(2) * i.phi * i.P + T(g) * A_ij * (levelj - i.level)) * r * Fij * inv_lbar_ij;
+  // The level term is weighted by the mean area for approaching pairs (compression, where
+  // shocks form: pair-antisymmetric, so momentum is conserved) and by A_i for receding pairs
+  // (expansion: the velocity form, which does not over-drive a thin front from a deep
+  // neighbour by A_j / A_i).
+  const T approach = uij * r;
+  const T level_weight = select(approach < T(0), A_ij, i.A);
+  T du = -(Vj / i.A) * (T(2) * i.phi * i.P + T(g) * level_weight * (levelj - i.level)) * r * Fij * inv_lbar_ij;
 
   // Monaghan viscosity for approaching pairs, conservative with m_j and the mean area.
-  const T approach = uij * r;
   const T mu = h_ij * approach / (r * r + T(0.01) * h_ij * h_ij);
   du += select(approach < T(0), T(alpha) * c_ij * mu / A_ij * mj * r * Fij, T(0));
 

@@ -71,7 +71,7 @@ struct Solver1DConfig {
   real beta = 0.2;           ///< level diffusion coefficient
   bool depth_by_summation = false;
   real h_factor = 1.3;       ///< h = h_factor * m / A
-  real h_cap_factor = 2.0;   ///< h <= h_cap_factor * largest initial h
+  real h_cap_factor = 8.0;   ///< h <= h_cap_factor * largest initial h
   bool hybrid_pressure = true;  ///< fade the regulariser out at rest (exact lake at rest)
   real rest_threshold = 1e-3;   ///< |u|/c and h |d level/ds| / d below which water counts as at rest
   bool split_thin = true;    ///< split particles whose h would pass the cap (fronts, shorelines)
