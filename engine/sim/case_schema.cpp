@@ -72,7 +72,8 @@ TableSpec build_schema() {
   TableSpec initial{.name = "initial", .description = "initial water on [from, to) of the reach; later entries win"};
   initial.keys = {real_key("from", "m", "start chainage", 0.0), real_key("to", "m", "end chainage", 1e30),
                   real_key("depth", "m", "depth above the bed (give depth or level)", 0.0).at_least(0),
-                  real_key("level", "m", "water-surface level (give depth or level)", 0.0),
+                  real_key("level", "m", "water-surface level at 'from' (give depth or level)", 0.0),
+                  real_key("level_slope", "1", "level: change of level per metre of chainage (a planar surface)", 0.0),
                   real_key("velocity", "m/s", "velocity (give velocity or discharge)", 0.0),
                   real_key("discharge", "m^3/s", "discharge (give velocity or discharge)", 0.0)};
 

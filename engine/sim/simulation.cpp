@@ -77,6 +77,8 @@ std::unique_ptr<swe1d::ReachModel> build_reach_model(const io::Params& root) {
         init.fail("", "give at most one of 'velocity' and 'discharge'");
       if (has_depth) piece.depth = init.real("depth");
       else piece.level = init.real("level");
+      if (init.was_given("level_slope") && !has_level) init.fail("level_slope", "goes with 'level', not 'depth'");
+      piece.level_slope = init.real("level_slope");
       if (init.was_given("velocity")) piece.velocity = init.real("velocity");
       if (init.was_given("discharge")) piece.discharge = init.real("discharge");
       deepest = std::max(deepest, has_depth ? init.real("depth") : std::abs(init.real("level")));

@@ -41,6 +41,8 @@ FieldRegistry make_registry() {
   hot("inv_l", "1", "inverse gradient renormalisation sum, kernel h_i", 1);
   hot("inv_lbar", "1", "inverse gradient renormalisation sum, kernel (h_i + h_j)/2", 1);
   hot("div", "1/s", "velocity divergence du/ds (renormalised)");
+  hot("grad_level", "1", "water-surface slope d(level)/ds (renormalised)");
+  hot("one_sided", "1", "how one-sided the neighbourhood is: 0 inside the water, 1 at an edge");
   hot("zb", "m", "bed elevation", 0, true);
   hot("B", "m", "top width", 1, true);
   cold("s", "m", "chainage along the reach", 0, true);
@@ -73,6 +75,7 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
   f_ = Fields{reg.require("sg"),    reg.require("h"),     reg.require("m"),        reg.require("u"),
               reg.require("A"),     reg.require("level"), reg.require("c"),        reg.require("phi"),
               reg.require("P"),     reg.require("inv_l"), reg.require("inv_lbar"), reg.require("div"),
+              reg.require("grad_level"), reg.require("one_sided"),
               reg.require("zb"),    reg.require("B"),     reg.require("s"),        reg.require("x"),
               reg.require("y"),   reg.require("d"),     reg.require("Q"),     reg.require("reach"),  reg.require("sg0"),
               reg.require("u0"),  reg.require("A0"),    reg.require("dudt"),  reg.require("dAdt"),   reg.require("blend_k"),
@@ -131,7 +134,7 @@ void ReachModel::place_particles(std::size_t r) {
       if (!(s >= p.from && s < p.to)) continue;
       const SectionBlend blend = sections.blend_at(s);
       const real zb = reach.bed(blend, s);
-      const real d = p.depth ? *p.depth : std::max(real(0), *p.level - zb);
+      const real d = p.depth ? *p.depth : std::max(real(0), *p.level + p.level_slope * (s - p.from) - zb);
       area = d > 0 ? sections.area(blend, d) : 0;
       velocity = p.velocity ? *p.velocity : (area > 0 && p.discharge ? *p.discharge / area : 0);
     }
@@ -242,7 +245,10 @@ void ReachModel::split_thin_particles() {
   for (std::size_t k = 0; k < thin.size(); ++k) {
     const std::size_t parent = thin[k], child = first + k;
     const std::size_t r = reach_of(parent);
-    const real quarter = 0.25 * m[parent] / A[parent];
+    // Daughters at the centroids of the two halves, but never more than a quarter of the
+    // capped kernel length away: a particle whose area collapsed between two checks would
+    // otherwise throw a daughter far up a dry slope.
+    const real quarter = std::min(0.25 * m[parent] / A[parent], 0.25 * h_cap_ / config_.h_factor);
     const real lo = wall_position(r, true), hi = wall_position(r, false);
     const real centre = sg[parent];
     sg[parent] = std::clamp(centre - quarter, lo + 1e-9 * (hi - lo), hi);
@@ -304,12 +310,12 @@ namespace {
 /// Broadcast state of particle i for the pair loops.
 template <class T>
 struct ParticleI {
-  T s, u, A, h, inv_h, c, level, zb, P, phi, B, inv_l, inv_lbar;
+  T s, u, A, h, inv_h, c, level, zb, P, phi, B, inv_l, inv_lbar, grad_level, one_sided;
 };
 
 template <class T>
 struct MomentSums {
-  T l = T(0), lbar = T(0), div = T(0), grad_level = T(0), edge = T(0);
+  T l = T(0), lbar = T(0), div = T(0), grad_level = T(0), edge = T(0), shepard = T(0);
 };
 
 /// Pass 1 pair body: gradient renormalisation sums (own h and pair-mean h), the velocity
@@ -327,6 +333,7 @@ inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& sj, 
   acc.div += select(lanes, Vj * (uj - i.u) * r * F, T(0));
   acc.grad_level += select(lanes, Vj * (levelj - i.level) * r * F, T(0));
   acc.edge += select(lanes, Vj * r * Fbar, T(0));  // sum V_j W'_ij: zero inside, one-sided at an edge
+  acc.shepard += select(lanes, Vj * Kernel::value(ar, T(2) / (i.h + hj)), T(0));  // ~1 inside, ~1/2 at an edge
 }
 
 template <class T>
@@ -338,7 +345,8 @@ struct RateSums {
 template <class T, class Mask>
 inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, const T& uj, const T& mj, const T& Aj,
                       const T& hj, const T& cj, const T& levelj, const T& zbj, const T& Pj, const T& phij,
-                      const T& Bj, const T& inv_lbarj, real g, real alpha, real beta, const Mask& lanes) {
+                      const T& Bj, const T& inv_lbarj, const T& grad_levelj, const T& one_sidedj, real g,
+                      real alpha, real beta, const Mask& lanes) {
   const T r = i.s - sj;
   const T ar = xsimd::abs(r);
   const T h_ij = T(0.5) * (i.h + hj);
@@ -348,8 +356,14 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, cons
   const T Vj = mj / Aj;
   const T uij = i.u - uj;
 
-  // Level diffusion, Laplacian in Brookshaw's form 2 sum V_j (psi_i - psi_j) F_ij.
-  const T diffusion = T(2 * beta) * h_ij * c_ij * Vj * T(0.5) * (i.B + Bj) * (i.level - levelj) * Fij;
+  // Level diffusion, Laplacian in Brookshaw's form 2 sum V_j (psi_i - psi_j) F_ij. At an edge
+  // of the water the one-sided Laplacian of a sloping surface is not zero and would drain
+  // the edge: there Antuono et al.'s (2010, delta-SPH) gradient correction takes out the part
+  // of the difference a linear surface explains. Inside it stays off, where it would also
+  // take the smoothing out of shocks.
+  const T edge_weight = xsimd::max(i.one_sided, one_sidedj);
+  const T excess = (i.level - levelj) - edge_weight * T(0.5) * (i.grad_level + grad_levelj) * r;
+  const T diffusion = T(2 * beta) * h_ij * c_ij * Vj * T(0.5) * (i.B + Bj) * excess * Fij;
 
   // Pressure, one formula for both forms (see the header):
   //   -(V_j / A_i) [2 psi_ij P_i + g A_ij (level_j - level_i)] W'_ij(h_ij) / Lbar_ij.
@@ -364,8 +378,15 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, cons
   // (expansion: the velocity form, which does not over-drive a thin front from a deep
   // neighbour by A_j / A_i).
   const T approach = uij * r;
-  const T level_weight = select(approach < T(0), A_ij, i.A);
-  T du = -(Vj / i.A) * (T(2) * i.phi * i.P + T(g) * level_weight * (levelj - i.level)) * r * Fij * inv_lbar_ij;
+  const auto approaching = approach < T(0);
+  const T level_weight = select(approaching, A_ij, i.A);
+  const T renormalisation = inv_lbar_ij;
+  // Hydrostatic reconstruction of the level difference (Audusse et al. 2004): levels below the
+  // higher of the two beds count as that bed, so water lying below a neighbour's bed (a
+  // shore, a film stranded up a slope) neither pulls nor is pulled by more than its depth.
+  const T bed_top = xsimd::max(i.zb, zbj);
+  const T level_difference = xsimd::max(levelj, bed_top) - xsimd::max(i.level, bed_top);
+  T du = -(Vj / i.A) * (T(2) * i.phi * i.P + T(g) * level_weight * level_difference) * r * Fij * renormalisation;
 
   // Monaghan viscosity for approaching pairs, conservative with m_j and the mean area.
   const T mu = h_ij * approach / (r * r + T(0.01) * h_ij * h_ij);
@@ -399,15 +420,15 @@ void ReachModel::pass_kernel_moments() {
       const IndexRange zone = wall_zone(r, upstream);
       const real wall = wall_position(r, upstream);
       for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
-        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1};
+        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1, 0, 0};
         for (ParticleIndex j = zone.begin; j < zone.end; ++j)
           moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], level[j], true);
       }
     }
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     using T = real_batch;
-    const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]),     T(h[i]), T(1 / h[i]), T(0), T(level[i]),
-                          T(0),     T(0),    T(0),    T(0),     T(1),    T(1)};
+    const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(level[i]),
+                          T(0),     T(0),    T(0),    T(0),    T(1),    T(1),        T(0),  T(0)};
     MomentSums<T> acc;
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
@@ -428,27 +449,38 @@ void ReachModel::pass_kernel_moments() {
     // rest_threshold); there the level-difference form is exactly balanced.
     const real d_i = std::max(store_.data(f_.d)[i], real(1e-12));
     real departure = std::max(std::abs(u[i]) / std::max(c[i], real(1e-12)), h[i] * std::abs(grad_level) / d_i);
-    // At an edge of the water (a one-sided neighbourhood) the regulariser pushes outwards. That
-    // is a shoreline at rest only if the bed a kernel support ahead rises above the level;
-    // otherwise (a dam-break front, water above a lower bed) the water is not at rest.
+    // At an edge of the water (a one-sided neighbourhood) the regulariser pushes outwards, as
+    // pressure into a void. Where the bed a kernel support ahead rises above the level the
+    // edge is a shore, not a void: there the regulariser is switched off (the shore holds
+    // the water, like a wall). Where the bed ahead lies below the level (a dam-break front) it
+    // stays, and such water does not count as at rest either.
     const real edge = (horizontal_sum(acc.edge) + ghost[i].edge) * h[i];
-    if (config_.hybrid_pressure && std::abs(edge) > 0.05) {
+    // The Shepard sum sum_j V_j W_ij is about 1 inside the water (whatever the spacing) and
+    // about 1/2 at an edge: 0 inside, 1 at an edge.
+    const real shepard = horizontal_sum(acc.shepard) + ghost[i].shepard;
+    const real one_sided = std::clamp((real(0.9) - shepard) / real(0.3), real(0), real(1));
+    store_.data(f_.one_sided)[i] = one_sided;
+    real regulariser = 1;
+    if (config_.hybrid_pressure && one_sided > 0) {
       const std::size_t r = reach_of(i);
       const Reach& reach_i = *reaches_[r].reach;
       const real ahead = std::clamp(sg[i] - offset_[r] - std::copysign(2 * h[i], edge), real(0), reach_i.length());
-      departure = std::max(departure, std::abs(edge) * std::max(real(0), level[i] - reach_i.bed(ahead)) / d_i);
+      const real open = std::clamp((level[i] - reach_i.bed(ahead)) / d_i, real(0), real(1));
+      departure = std::max(departure, one_sided * open);
+      regulariser = (1 - one_sided) + one_sided * open;
     }
     // Quadratic in the departure: a switch linear in u would turn the O(1) regulariser
     // imbalance at a shoreline into a force proportional to u, i.e. exponential growth of
     // round-off; with the square, round-off (1e-16) stays round-off.
     const real ratio = std::min(departure / config_.rest_threshold, real(1));
-    const real phi = config_.hybrid_pressure ? ratio * ratio : real(1);
+    const real phi = config_.hybrid_pressure ? ratio * ratio * regulariser : real(1);
     const std::size_t reach = reach_of(i);
     const StationSeries& sections = reaches_[reach].reach->sections();
     const SectionBlend blend{static_cast<std::uint32_t>(store_.data(f_.blend_k)[i]), store_.data(f_.blend_t)[i]};
     store_.data(f_.inv_l)[i] = inv_l;
     store_.data(f_.inv_lbar)[i] = inv_lbar;
     store_.data(f_.div)[i] = div_u;
+    store_.data(f_.grad_level)[i] = grad_level;
     store_.data(f_.phi)[i] = phi;
     store_.data(f_.P)[i] = g * sections.thrust(blend, store_.data(f_.d)[i]);
   });
@@ -469,13 +501,16 @@ void ReachModel::pass_rates() {
   const real* inv_l = store_.data(f_.inv_l);
   const real* inv_lbar = store_.data(f_.inv_lbar);
   const real* div = store_.data(f_.div);
+  const real* grad_level = store_.data(f_.grad_level);
+  const real* one_sided = store_.data(f_.one_sided);
   real* dAdt = store_.data(f_.dAdt);
   real* dudt = store_.data(f_.dudt);
   const real g = config_.gravity, alpha = config_.alpha, beta = config_.beta;
   auto particle_i = [&](auto tag, std::size_t i) {
     using T = decltype(tag);
-    return ParticleI<T>{T(sg[i]),    T(u[i]),  T(A[i]), T(h[i]),   T(1 / h[i]), T(c[i]),       T(level[i]),
-                        T(zb[i]),    T(P[i]),  T(phi[i]), T(B[i]), T(inv_l[i]), T(inv_lbar[i])};
+    return ParticleI<T>{T(sg[i]), T(u[i]), T(A[i]),   T(h[i]), T(1 / h[i]),  T(c[i]),        T(level[i]),
+                        T(zb[i]), T(P[i]), T(phi[i]), T(B[i]), T(inv_l[i]), T(inv_lbar[i]), T(grad_level[i]),
+                        T(one_sided[i])};
   };
   std::vector<RateSums<real>> ghost(store_.size());
   for (std::size_t r = 0; r < reaches_.size(); ++r)
@@ -485,8 +520,9 @@ void ReachModel::pass_rates() {
       for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
         const ParticleI<real> pi = particle_i(real{}, i);
         for (ParticleIndex j = zone.begin; j < zone.end; ++j)
+          // A mirrored ghost's surface slope is mirrored too.
           rate_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j], phi[j],
-                    B[j], inv_lbar[j], g, alpha, beta, true);
+                    B[j], inv_lbar[j], -grad_level[j], one_sided[j], g, alpha, beta, true);
       }
     }
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
@@ -496,7 +532,8 @@ void ReachModel::pass_rates() {
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
       rate_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
                 load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(P, j), load_at<T>(phi, j),
-                load_at<T>(B, j), load_at<T>(inv_lbar, j), g, alpha, beta, lanes);
+                load_at<T>(B, j), load_at<T>(inv_lbar, j), load_at<T>(grad_level, j), load_at<T>(one_sided, j), g,
+                alpha, beta, lanes);
     });
     // Continuity DA/Dt = -A du/ds with the renormalised divergence: the relative change of A
     // follows the relative change of the particle spacing (MODEL.md trap b).

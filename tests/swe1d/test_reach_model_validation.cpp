@@ -73,3 +73,20 @@ TEST_CASE("lake at rest over a bump, a step and an emerged bump in a varying tra
   CHECK(max_level <= 1e-6);
   CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-12);
 }
+
+TEST_CASE("dry dam break: Ritter at t = 20 s, front within 3% of 2 c t") {
+  const testing::Ritter ritter{10, 500, 9.81};
+  const auto run = run_case("dambreak_dry_1d");
+  const double error = mean_depth_error(run.model(), [&](double s) { return ritter.depth(s, 20.0); });
+  const auto& model = dynamic_cast<const swe1d::ReachModel&>(run.model());
+  double front = 0;
+  for (std::size_t i = 0; i < model.store().size(); ++i) front = std::max(front, model.store().data(model.fields().s)[i]);
+  const double advance = front - 500, exact_advance = ritter.front(20.0) - 500;
+  std::printf("dry dam break (Ritter, t = 20 s): %zu particles (%zu from splitting), mean |d - d_exact| = %.4f m, "
+              "leading particle advanced %.1f m against 2 c t = %.1f m (%+.1f%%)\n",
+              run.summary.particles_1d, model.split_count(), error, advance, exact_advance,
+              100 * (advance - exact_advance) / exact_advance);
+  CHECK(error <= 0.03);
+  CHECK(std::abs(advance - exact_advance) <= 0.03 * exact_advance);
+  CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-12);
+}

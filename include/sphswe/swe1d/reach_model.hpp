@@ -53,6 +53,7 @@ enum class EndKind { wall };
 struct InitialPiece {
   real from = 0, to = 0;
   std::optional<real> depth, level;
+  real level_slope = 0;  ///< d(level)/ds when the level is given (a planar surface)
   std::optional<real> velocity, discharge;
 };
 
@@ -111,7 +112,7 @@ class ReachModel final : public sim::Model {
   void step(real dt);
 
   struct Fields {
-    FieldId sg, h, m, u, A, level, c, phi, P, inv_l, inv_lbar, div, zb, B;  // hot
+    FieldId sg, h, m, u, A, level, c, phi, P, inv_l, inv_lbar, div, grad_level, one_sided, zb, B;  // hot
     FieldId s, x, y, d, Q, reach, sg0, u0, A0, dudt, dAdt, blend_k, blend_t, radius, manning;  // cold
   };
   const Fields& fields() const noexcept { return f_; }
