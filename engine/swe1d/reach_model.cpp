@@ -72,14 +72,39 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
       }()),
       search_(1, config.sort) {
   const FieldRegistry& reg = store_.registry();
-  f_ = Fields{reg.require("sg"),    reg.require("h"),     reg.require("m"),        reg.require("u"),
-              reg.require("A"),     reg.require("level"), reg.require("c"),        reg.require("phi"),
-              reg.require("P"),     reg.require("inv_l"), reg.require("inv_lbar"), reg.require("div"),
-              reg.require("grad_level"), reg.require("one_sided"),
-              reg.require("zb"),    reg.require("B"),     reg.require("s"),        reg.require("x"),
-              reg.require("y"),   reg.require("d"),     reg.require("Q"),     reg.require("reach"),  reg.require("sg0"),
-              reg.require("u0"),  reg.require("A0"),    reg.require("dudt"),  reg.require("dAdt"),   reg.require("blend_k"),
-              reg.require("blend_t"), reg.require("radius"), reg.require("manning")};
+  // Each id by its own name, so the order of the Fields members cannot go out of step.
+  f_.sg = reg.require("sg");
+  f_.h = reg.require("h");
+  f_.m = reg.require("m");
+  f_.u = reg.require("u");
+  f_.A = reg.require("A");
+  f_.level = reg.require("level");
+  f_.c = reg.require("c");
+  f_.phi = reg.require("phi");
+  f_.P = reg.require("P");
+  f_.inv_l = reg.require("inv_l");
+  f_.inv_lbar = reg.require("inv_lbar");
+  f_.div = reg.require("div");
+  f_.grad_level = reg.require("grad_level");
+  f_.one_sided = reg.require("one_sided");
+  f_.zb = reg.require("zb");
+  f_.B = reg.require("B");
+  f_.s = reg.require("s");
+  f_.x = reg.require("x");
+  f_.y = reg.require("y");
+  f_.d = reg.require("d");
+  f_.Q = reg.require("Q");
+  f_.reach = reg.require("reach");
+  f_.sg0 = reg.require("sg0");
+  f_.u0 = reg.require("u0");
+  f_.A0 = reg.require("A0");
+  f_.dudt = reg.require("dudt");
+  f_.dAdt = reg.require("dAdt");
+  f_.blend_k = reg.require("blend_k");
+  f_.blend_t = reg.require("blend_t");
+  f_.radius = reg.require("radius");
+  f_.manning = reg.require("manning");
+
   if (reaches_.empty()) throw InputError("1D model: no reach");
   for (std::size_t r = 0; r < reaches_.size(); ++r) {
     for (std::size_t q = 0; q < r; ++q)
