@@ -369,7 +369,7 @@ struct RateSums {
 /// Pass 2 pair body: level diffusion, hybrid pressure, bed, viscosity.
 template <class T, class Mask>
 inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, const T& uj, const T& mj, const T& Aj,
-                      const T& hj, const T& cj, const T& levelj, const T& zbj, const T& Pj, const T& phij,
+                      const T& hj, const T& cj, const T& levelj, const T& zbj, const T& Pj,
                       const T& Bj, const T& inv_lbarj, const T& grad_levelj, const T& one_sidedj, real g,
                       real alpha, real beta, const Mask& lanes) {
   const T r = i.s - sj;
@@ -546,7 +546,7 @@ void ReachModel::pass_rates() {
         const ParticleI<real> pi = particle_i(real{}, i);
         for (ParticleIndex j = zone.begin; j < zone.end; ++j)
           // A mirrored ghost's surface slope is mirrored too.
-          rate_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j], phi[j],
+          rate_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j],
                     B[j], inv_lbar[j], -grad_level[j], one_sided[j], g, alpha, beta, true);
       }
     }
@@ -556,7 +556,7 @@ void ReachModel::pass_rates() {
     RateSums<T> acc;
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
       rate_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
-                load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(P, j), load_at<T>(phi, j),
+                load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(P, j),
                 load_at<T>(B, j), load_at<T>(inv_lbar, j), load_at<T>(grad_level, j), load_at<T>(one_sided, j), g,
                 alpha, beta, lanes);
     });

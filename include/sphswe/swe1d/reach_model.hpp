@@ -4,32 +4,39 @@
 // Particles carry a constant water volume m (the "mass" in units of rho_w, m^3), a wetted
 // area A (the density analogue, m^2), velocity u and chainage s. Equations (MODEL.md 1-3):
 //   DA/Dt = -A du/ds,   Du/Dt = -g d(level)/ds - g Sf,   Sf = n^2 u|u| / R^(4/3).
-// Discretisation, per particle i over neighbours j (r = s_i - s_j, W' = dW/ds_i = r F):
-//   * smoothing length h_i = h_factor m_i / A_i, capped (h_cap and the grid's h_limit);
-//     the grad-h factor Omega_i = 1 + (h_i / A_i) sum_j m_j dW_ij/dh (Springel & Hernquist
-//     2002; Vacondio et al. 2012) enters continuity and momentum, so A stays tied to the
-//     particle spacing (MODEL.md trap b).
-//   * area by continuity, DA_i/Dt = (1/Omega_i) sum_j m_j (u_i - u_j) W'_ij(h_i), plus the
-//     level-based diffusion 2 beta h_ij c_ij V_j B_ij (level_i - level_j) F_ij (Antuono et
-//     al. 2012, in water-surface level as Chang, Chang & Garcia 2021, so a lake at rest
-//     stays at rest); or, as an option, by summation A_i = sum_j m_j W_ij(h_i) with Newton
-//     iterations on h_i (Rodriguez-Paz & Bonet 2005; Vacondio et al. 2012).
-//   * pressure: a blend, pair by pair, of
-//       the conservative form -sum_j m_j [P_i/(Omega_i A_i^2) W'_ij(h_i) + P_j/(Omega_j A_j^2) W'_ij(h_j)]
-//       (P = g I1(d), the hydrostatic thrust; antisymmetric pair forces, so momentum is
-//       conserved over a flat bed and shock states are right: MODEL.md trap a) plus the bed
-//       term -g sum_j V_j (zb_j - zb_i) W'_ij / L_i, and
-//       the level-difference form -g sum_j V_j (level_j - level_i) W'_ij / L_i, exactly zero
-//       for a lake at rest over any bed (L_i = -sum_j V_j r^2 F_ij renormalises the gradient,
-//       exact for linear fields).
-//     The weight of the conservative form is phi_ij = max(phi_i, phi_j), a compression switch
-//     phi_i = clamp(-h_i (du/ds)_i / (shock_switch c_i), 0, 1): shocks are conservative,
-//     still water and smooth flow well-balanced.
+// Discretisation, per particle i over neighbours j (r = s_i - s_j, W' = dW/ds_i = r F,
+// V_j = m_j / A_j, h_ij and A_ij pair means, L = -sum_j V_j r^2 F the gradient renormalisation):
+//   * smoothing length h_i = h_factor m_i / A_i, between a floor (half the nominal h) and a
+//     cap (h_cap_factor x the largest initial h, and the grid's h_limit). A particle whose h
+//     would pass the cap splits in two (half the volume each), so thin fronts keep particles.
+//   * area by continuity, DA_i/Dt = -A_i (du/ds)_i with the renormalised difference divergence
+//     (du/ds)_i = sum_j V_j (u_j - u_i) W'_ij / L_i, so the relative change of A follows the
+//     relative change of the particle spacing (MODEL.md trap b; without it A drifts from the
+//     spacing by a fixed offset); integrated in log form, A = A0 exp(dt (DA/Dt)/A), so it can
+//     never turn negative. Plus level diffusion 2 beta h_ij c_ij V_j B_ij (level_i - level_j) F_ij
+//     (Antuono et al. 2012, in water-surface level as Chang, Chang & Garcia 2021, so a lake at
+//     rest stays at rest), with the delta-SPH gradient correction at edges of the water.
+//     As an option, area by summation A_i = sum_j m_j W_ij(h_i) with Newton iterations on h_i
+//     (Rodriguez-Paz & Bonet 2005; Vacondio et al. 2012).
+//   * pressure, one formula (P = g I1(d), the hydrostatic thrust):
+//       -(V_j / A_i) [2 psi_i P_i + g w_ij (level*_j - level*_i)] W'_ij(h_ij) / Lbar_ij.
+//     With psi = 1 and w = A_ij it is the conservative (P_i + P_j) form on a flat prismatic
+//     bed: pair forces are antisymmetric, momentum is conserved and shock states are right
+//     (MODEL.md trap a). w = A_ij for approaching pairs (compression, shocks) and w = A_i for
+//     receding ones (the velocity form, which does not over-drive a thin front). level* is
+//     the hydrostatic reconstruction max(level, max(zb_i, zb_j)) (Audusse et al. 2004). With
+//     psi = 0 the term is the level-difference form, exactly zero for a flat surface over any
+//     bed and section. psi_i, the weight of the regulariser 2 P_i sum_j V_j W'_ij, is 1 in
+//     moving water and fades out quadratically where the water is at rest with a flat surface
+//     (|u|/c and h |d level/ds| / d below rest_threshold), and is off at an edge held by a
+//     rising shore; so a lake at rest stays exactly at rest (physics.pressure = well_balanced).
 //   * artificial viscosity (Monaghan 1992), conservative with m_j and the mean area:
 //     -sum_j m_j Pi_ij W'_ij(h_ij), Pi_ij = -alpha c_ij h_ij u_ij r / (A_ij (r^2 + 0.01 h_ij^2))
 //     for approaching pairs.
 //   * Manning friction semi-implicitly in the velocity update: u = (u0 + dt a)/(1 + dt g n^2 |u| / R^(4/3)).
-//   * area integrated in log form, A = A0 exp(dt (DA/Dt)/A), so it can never turn negative.
+//   * time stepping (sim/model.hpp): half-step predictor with the rates at n, rates at n+1/2,
+//     then u(n+1) = u(n) + dt a(n+1/2) and s(n+1) = s(n) + dt (u(n) + u(n+1))/2 (position
+//     Verlet, stable for oscillations where the explicit midpoint rule amplifies them).
 // Closed reach ends (walls) mirror the particles within reach of the wall: ghost at
 // 2 s_wall - s_j with -u_j and the same area, level and mass.
 //
@@ -79,7 +86,6 @@ struct Solver1DConfig {
   int summation_iterations = 20;
   real summation_tolerance = 1e-10;
   SortPolicy sort;
-  real min_depth_output = 0;  ///< unused placeholder for wet/dry reporting
 };
 
 class ReachModel final : public sim::Model {
