@@ -43,6 +43,7 @@ FieldRegistry make_registry() {
   hot("div", "1/s", "velocity divergence du/ds (renormalised)");
   hot("grad_level", "1", "water-surface slope d(level)/ds (renormalised)");
   hot("one_sided", "1", "how one-sided the neighbourhood is: 0 inside the water, 1 at an edge");
+  hot("shore", "1", "1 at an edge held by a rising bed (a shore), 0 inside or at an open front");
   hot("zb", "m", "bed elevation", 0, true);
   hot("B", "m", "top width", 1, true);
   cold("s", "m", "chainage along the reach", 0, true);
@@ -87,6 +88,7 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
   f_.div = reg.require("div");
   f_.grad_level = reg.require("grad_level");
   f_.one_sided = reg.require("one_sided");
+  f_.shore = reg.require("shore");
   f_.zb = reg.require("zb");
   f_.B = reg.require("B");
   f_.s = reg.require("s");
@@ -259,7 +261,10 @@ void ReachModel::split_thin_particles() {
   real *m = store_.data(f_.m), *A = store_.data(f_.A), *sg = store_.data(f_.sg);
   std::vector<ParticleIndex> thin;
   for (std::size_t i = 0; i < n; ++i)
-    if (config_.h_factor * m[i] / A[i] > h_cap_ && m[i] > min_split_volume_[reach_of(i)])
+    // Not at a shore: a receding shoreline's last particle would spread its daughters up the
+    // dry slope. There the cap holds instead.
+    if (config_.h_factor * m[i] / A[i] > h_cap_ && m[i] > min_split_volume_[reach_of(i)] &&
+        store_.data(f_.shore)[i] < 0.5)
       thin.push_back(static_cast<ParticleIndex>(i));
   if (thin.empty()) return;
   const std::size_t first = store_.append_copies(thin);
@@ -335,7 +340,7 @@ namespace {
 /// Broadcast state of particle i for the pair loops.
 template <class T>
 struct ParticleI {
-  T s, u, A, h, inv_h, c, level, zb, P, phi, B, inv_l, inv_lbar, grad_level, one_sided;
+  T s, u, A, h, inv_h, c, level, zb, P, phi, B, inv_l, inv_lbar, grad_level, one_sided, shore;
 };
 
 template <class T>
@@ -405,7 +410,10 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, cons
   const T approach = uij * r;
   const auto approaching = approach < T(0);
   const T level_weight = select(approaching, A_ij, i.A);
-  const T renormalisation = inv_lbar_ij;
+  // At a shore the regulariser is off (the bed holds the water), so nothing makes up for the
+  // missing half of the neighbourhood: there the level gradient takes i's own
+  // renormalisation, exact for a linear surface even one-sided. Elsewhere the pair mean.
+  const T renormalisation = i.shore * i.inv_l + (T(1) - i.shore) * inv_lbar_ij;
   // Hydrostatic reconstruction of the level difference (Audusse et al. 2004): levels below the
   // higher of the two beds count as that bed, so water lying below a neighbour's bed (a
   // shore, a film stranded up a slope) neither pulls nor is pulled by more than its depth.
@@ -445,7 +453,7 @@ void ReachModel::pass_kernel_moments() {
       const IndexRange zone = wall_zone(r, upstream);
       const real wall = wall_position(r, upstream);
       for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
-        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1, 0, 0};
+        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1, 0, 0, 0};
         for (ParticleIndex j = zone.begin; j < zone.end; ++j)
           moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], level[j], true);
       }
@@ -453,7 +461,7 @@ void ReachModel::pass_kernel_moments() {
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     using T = real_batch;
     const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(level[i]),
-                          T(0),     T(0),    T(0),    T(0),    T(1),    T(1),        T(0),  T(0)};
+                          T(0),     T(0),    T(0),    T(0),    T(1),    T(1),        T(0),  T(0), T(0)};
     MomentSums<T> acc;
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
@@ -480,20 +488,25 @@ void ReachModel::pass_kernel_moments() {
     // the water, like a wall). Where the bed ahead lies below the level (a dam-break front) it
     // stays, and such water does not count as at rest either.
     const real edge = (horizontal_sum(acc.edge) + ghost[i].edge) * h[i];
-    // The Shepard sum sum_j V_j W_ij is about 1 inside the water (whatever the spacing) and
-    // about 1/2 at an edge: 0 inside, 1 at an edge.
+    // Two edge measures. The Shepard sum sum_j V_j W_ij is about 1 inside the water whatever
+    // the spacing and about 1/2 at an edge: it decides the diffusion correction (which must
+    // stay off at a bore, where spacing changes fast). The one-sidedness of sum_j V_j W'_ij
+    // (|edge| about 0.75 for a half-space) reacts to any missing neighbour, even one of small
+    // volume: it decides the regulariser and the shore.
     const real shepard = horizontal_sum(acc.shepard) + ghost[i].shepard;
     const real one_sided = std::clamp((real(0.9) - shepard) / real(0.3), real(0), real(1));
     store_.data(f_.one_sided)[i] = one_sided;
+    const real edge_side = std::clamp((std::abs(edge) - real(0.05)) / real(0.3), real(0), real(1));
     real regulariser = 1;
-    if (config_.hybrid_pressure && one_sided > 0) {
+    if (config_.hybrid_pressure && edge_side > 0) {
       const std::size_t r = reach_of(i);
       const Reach& reach_i = *reaches_[r].reach;
       const real ahead = std::clamp(sg[i] - offset_[r] - std::copysign(2 * h[i], edge), real(0), reach_i.length());
       const real open = std::clamp((level[i] - reach_i.bed(ahead)) / d_i, real(0), real(1));
-      departure = std::max(departure, one_sided * open);
-      regulariser = (1 - one_sided) + one_sided * open;
+      departure = std::max(departure, edge_side * open);
+      regulariser = (1 - edge_side) + edge_side * open;
     }
+    store_.data(f_.shore)[i] = 1 - regulariser;
     // Quadratic in the departure: a switch linear in u would turn the O(1) regulariser
     // imbalance at a shoreline into a force proportional to u, i.e. exponential growth of
     // round-off; with the square, round-off (1e-16) stays round-off.
@@ -528,6 +541,7 @@ void ReachModel::pass_rates() {
   const real* div = store_.data(f_.div);
   const real* grad_level = store_.data(f_.grad_level);
   const real* one_sided = store_.data(f_.one_sided);
+  const real* shore = store_.data(f_.shore);
   real* dAdt = store_.data(f_.dAdt);
   real* dudt = store_.data(f_.dudt);
   const real g = config_.gravity, alpha = config_.alpha, beta = config_.beta;
@@ -535,7 +549,7 @@ void ReachModel::pass_rates() {
     using T = decltype(tag);
     return ParticleI<T>{T(sg[i]), T(u[i]), T(A[i]),   T(h[i]), T(1 / h[i]),  T(c[i]),        T(level[i]),
                         T(zb[i]), T(P[i]), T(phi[i]), T(B[i]), T(inv_l[i]), T(inv_lbar[i]), T(grad_level[i]),
-                        T(one_sided[i])};
+                        T(one_sided[i]), T(shore[i])};
   };
   std::vector<RateSums<real>> ghost(store_.size());
   for (std::size_t r = 0; r < reaches_.size(); ++r)

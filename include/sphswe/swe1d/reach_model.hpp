@@ -118,7 +118,7 @@ class ReachModel final : public sim::Model {
   void step(real dt);
 
   struct Fields {
-    FieldId sg, h, m, u, A, level, c, phi, P, inv_l, inv_lbar, div, grad_level, one_sided, zb, B;  // hot
+    FieldId sg, h, m, u, A, level, c, phi, P, inv_l, inv_lbar, div, grad_level, one_sided, shore, zb, B;  // hot
     FieldId s, x, y, d, Q, reach, sg0, u0, A0, dudt, dAdt, blend_k, blend_t, radius, manning;  // cold
   };
   const Fields& fields() const noexcept { return f_; }
