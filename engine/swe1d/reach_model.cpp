@@ -196,19 +196,31 @@ void ReachModel::place_particles(std::size_t r) {
     const real m = total / static_cast<real>(n);
     for (std::size_t k = 0; k < n; ++k) placed.emplace_back(s_of_volume((static_cast<real>(k) + 0.5) * m), m);
   } else {
-    const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(length / setup.spacing)));
-    const real dx = length / static_cast<real>(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const real a = static_cast<real>(k) * dx, b = a + dx;
-      const auto at = [&](real s) {
-        const real pos = std::clamp(s / ds, real(0), static_cast<real>(samples));
-        const std::size_t q = std::min<std::size_t>(static_cast<std::size_t>(pos), samples - 1);
-        return cumulative[q] + (pos - static_cast<real>(q)) * (cumulative[q + 1] - cumulative[q]);
-      };
-      const real volume = at(b) - at(a);
-      // At the volume centroid of the segment: mid-segment where it is all wet, on the wet
-      // part where a shoreline crosses it, so the particle's area comes from a wet place.
-      if (volume > 1e-12 * total) placed.emplace_back(s_of_volume(at(a) + 0.5 * volume), volume);
+    // Uniform: each wet stretch (between walls and shorelines) is tiled with whole segments of
+    // about the spacing, so a shoreline never cuts a segment into a sliver of tiny volume; one
+    // particle per segment at its volume centroid, carrying the segment's volume.
+    const auto at = [&](real s) {
+      const real pos = std::clamp(s / ds, real(0), static_cast<real>(samples));
+      const std::size_t q = std::min<std::size_t>(static_cast<std::size_t>(pos), samples - 1);
+      return cumulative[q] + (pos - static_cast<real>(q)) * (cumulative[q + 1] - cumulative[q]);
+    };
+    std::size_t k = 0;
+    while (k < samples) {
+      if (!(cumulative[k + 1] > cumulative[k])) {
+        ++k;
+        continue;
+      }
+      std::size_t end = k;
+      while (end < samples && cumulative[end + 1] > cumulative[end]) ++end;
+      const real from = static_cast<real>(k) * ds, to = static_cast<real>(end) * ds;
+      const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround((to - from) / setup.spacing)));
+      const real dx = (to - from) / static_cast<real>(n);
+      for (std::size_t q = 0; q < n; ++q) {
+        const real lo = from + static_cast<real>(q) * dx;
+        const real volume = at(lo + dx) - at(lo);
+        if (volume > 1e-12 * total) placed.emplace_back(s_of_volume(at(lo) + 0.5 * volume), volume);
+      }
+      k = end;
     }
   }
   const std::size_t first = store_.append(placed.size());
