@@ -506,9 +506,12 @@ void ReachModel::pass_kernel_moments() {
     // (|edge| about 0.75 for a half-space) reacts to any missing neighbour, even one of small
     // volume: it decides the regulariser and the shore.
     const real shepard = horizontal_sum(acc.shepard) + ghost[i].shepard;
-    const real one_sided = std::clamp((real(0.9) - shepard) / real(0.3), real(0), real(1));
-    store_.data(f_.one_sided)[i] = one_sided;
     const real edge_side = std::clamp((std::abs(edge) - real(0.05)) / real(0.3), real(0), real(1));
+    // Diffusion correction: on where the Shepard sum says edge, and where the one-sided sum
+    // says edge unless the Shepard sum is full (a bore, where spacing changes fast).
+    const real one_sided = std::max(std::clamp((real(0.9) - shepard) / real(0.3), real(0), real(1)),
+                                    shepard < real(0.97) ? edge_side : real(0));
+    store_.data(f_.one_sided)[i] = one_sided;
     real regulariser = 1;
     if (config_.hybrid_pressure && edge_side > 0) {
       const std::size_t r = reach_of(i);
