@@ -20,6 +20,8 @@
 #define SPHSWE_VERSION "unknown"
 #endif
 
+#include "sphswe/io/hdf5_handle.hpp"
+
 namespace sphswe {
 
 std::string frame_group_name(std::size_t frame_index) {
@@ -32,54 +34,9 @@ namespace {
 
 constexpr std::int64_t format_version = 1;
 
-// Owns one HDF5 identifier and closes it with the matching H5?close.
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle() = default;
-  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
-  Handle& operator=(Handle&& other) noexcept {
-    if (this != &other) {
-      reset();
-      id_ = std::exchange(other.id_, H5I_INVALID_HID);
-      closer_ = other.closer_;
-    }
-    return *this;
-  }
-  ~Handle() { reset(); }
-  hid_t get() const noexcept { return id_; }
-  bool valid() const noexcept { return id_ >= 0; }
-  /// Closes now; returns false if HDF5 reported an error (for the file: a failed final write).
-  bool reset() noexcept {
-    bool ok = true;
-    if (id_ >= 0 && closer_) ok = closer_(id_) >= 0;
-    id_ = H5I_INVALID_HID;
-    return ok;
-  }
+using Handle = io::Hdf5Handle;
 
- private:
-  hid_t id_ = H5I_INVALID_HID;
-  Closer closer_ = nullptr;
-};
-
-// The innermost HDF5 error messages, for the exception text.
-std::string hdf5_error_detail() {
-  std::string detail;
-  H5Ewalk2(
-      H5E_DEFAULT, H5E_WALK_UPWARD,
-      [](unsigned n, const H5E_error2_t* error, void* data) -> herr_t {
-        auto& text = *static_cast<std::string*>(data);
-        if (n < 2 && error->desc && *error->desc) {
-          if (!text.empty()) text += "; ";
-          text += error->desc;
-        }
-        return 0;
-      },
-      &detail);
-  H5Eclear2(H5E_DEFAULT);
-  return detail;
-}
+using io::hdf5_error_detail;
 
 [[noreturn]] void fail(const std::filesystem::path& file, const std::string& what) {
   const std::string detail = hdf5_error_detail();

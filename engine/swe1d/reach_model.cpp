@@ -263,6 +263,18 @@ IndexRange ReachModel::wall_zone(std::size_t r, bool upstream) const noexcept {
   return grid.particles_in_key_range(static_cast<std::uint64_t>(c_lo), static_cast<std::uint64_t>(c_hi));
 }
 
+template <class PairBody>
+void ReachModel::for_each_wall_pair(PairBody&& body) const {
+  // Every particle near a wall with the mirror image of every particle near that wall.
+  for (std::size_t r = 0; r < reaches_.size(); ++r)
+    for (bool upstream : {true, false}) {
+      const IndexRange zone = wall_zone(r, upstream);
+      const real wall = wall_position(r, upstream);
+      for (ParticleIndex i = zone.begin; i < zone.end; ++i)
+        for (ParticleIndex j = zone.begin; j < zone.end; ++j) body(i, j, wall);
+    }
+}
+
 void ReachModel::split_thin_particles() {
   // A particle stretched so thin that its h would pass the cap (a front running onto a dry
   // bed, a shoreline) splits in two: half the volume each, at the centroids of the two halves
@@ -460,16 +472,10 @@ void ReachModel::pass_kernel_moments() {
   const real g = config_.gravity;
   std::vector<MomentSums<real>> ghost(store_.size());
   // Mirror ghosts at walls (scalar: only a few particles).
-  for (std::size_t r = 0; r < reaches_.size(); ++r)
-    for (bool upstream : {true, false}) {
-      const IndexRange zone = wall_zone(r, upstream);
-      const real wall = wall_position(r, upstream);
-      for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
-        const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1, 0, 0, 0};
-        for (ParticleIndex j = zone.begin; j < zone.end; ++j)
-          moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], level[j], true);
-      }
-    }
+  for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
+    const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1, 0, 0, 0};
+    moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], level[j], true);
+  });
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     using T = real_batch;
     const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(level[i]),
@@ -567,18 +573,11 @@ void ReachModel::pass_rates() {
                         T(one_sided[i]), T(shore[i])};
   };
   std::vector<RateSums<real>> ghost(store_.size());
-  for (std::size_t r = 0; r < reaches_.size(); ++r)
-    for (bool upstream : {true, false}) {
-      const IndexRange zone = wall_zone(r, upstream);
-      const real wall = wall_position(r, upstream);
-      for (ParticleIndex i = zone.begin; i < zone.end; ++i) {
-        const ParticleI<real> pi = particle_i(real{}, i);
-        for (ParticleIndex j = zone.begin; j < zone.end; ++j)
-          // A mirrored ghost's surface slope is mirrored too.
-          rate_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j],
-                    B[j], inv_lbar[j], -grad_level[j], one_sided[j], g, alpha, beta, true);
-      }
-    }
+  for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
+    // A mirrored ghost's surface slope is mirrored too.
+    rate_pair(ghost[i], particle_i(real{}, i), 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j],
+              B[j], inv_lbar[j], -grad_level[j], one_sided[j], g, alpha, beta, true);
+  });
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     using T = real_batch;
     const ParticleI<T> pi = particle_i(T{}, i);
@@ -608,17 +607,11 @@ void ReachModel::summation_area() {
   std::vector<std::uint8_t> converged(n, 0);
   for (int iteration = 0; iteration < config_.summation_iterations; ++iteration) {
     std::vector<real> sum(n, 0), dsum(n, 0);
-    for (std::size_t r = 0; r < reaches_.size(); ++r)
-      for (bool upstream : {true, false}) {
-        const IndexRange zone = wall_zone(r, upstream);
-        const real wall = wall_position(r, upstream);
-        for (ParticleIndex i = zone.begin; i < zone.end; ++i)
-          for (ParticleIndex j = zone.begin; j < zone.end; ++j) {
-            const real ar = std::abs(sg[i] - (2 * wall - sg[j]));
-            sum[i] += m[j] * Kernel::value(ar, 1 / h[i]);
-            dsum[i] += m[j] * Kernel::h_derivative(ar, 1 / h[i]);
-          }
-      }
+    for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
+      const real ar = std::abs(sg[i] - (2 * wall - sg[j]));
+      sum[i] += m[j] * Kernel::value(ar, 1 / h[i]);
+      dsum[i] += m[j] * Kernel::h_derivative(ar, 1 / h[i]);
+    });
     std::atomic<std::size_t> remaining{0};
     parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
       if (converged[i]) return;
@@ -649,14 +642,9 @@ void ReachModel::summation_area() {
   }
   // Final area from the converged h (summation at the final h).
   std::vector<real> sum(n, 0);
-  for (std::size_t r = 0; r < reaches_.size(); ++r)
-    for (bool upstream : {true, false}) {
-      const IndexRange zone = wall_zone(r, upstream);
-      const real wall = wall_position(r, upstream);
-      for (ParticleIndex i = zone.begin; i < zone.end; ++i)
-        for (ParticleIndex j = zone.begin; j < zone.end; ++j)
-          sum[i] += m[j] * Kernel::value(std::abs(sg[i] - (2 * wall - sg[j])), 1 / h[i]);
-    }
+  for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
+    sum[i] += m[j] * Kernel::value(std::abs(sg[i] - (2 * wall - sg[j])), 1 / h[i]);
+  });
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     real w = sum[i];
     const real inv_h = 1 / h[i];

@@ -136,6 +136,9 @@ class ReachModel final : public sim::Model {
   void reflect_at_walls();
   real wall_position(std::size_t r, bool upstream) const noexcept;
   IndexRange wall_zone(std::size_t r, bool upstream) const noexcept;
+  /// body(i, j, wall): i near a wall, j's mirror image in it (walls are mirror ghosts).
+  template <class PairBody>
+  void for_each_wall_pair(PairBody&& body) const;
   std::size_t reach_of(std::size_t i) const noexcept { return static_cast<std::size_t>(store_.data(f_.reach)[i]); }
 
   std::vector<ReachSetup> reaches_;
