@@ -13,7 +13,9 @@ if(SPHSWE_PGO STREQUAL "generate")
   target_compile_options(sphswe_flags INTERFACE -fprofile-generate -fprofile-update=atomic "-fprofile-dir=${SPHSWE_PGO_DIR}")
   target_link_options(sphswe_flags INTERFACE -fprofile-generate -fprofile-update=atomic)
 elseif(SPHSWE_PGO STREQUAL "use")
-  target_compile_options(sphswe_flags INTERFACE -fprofile-use -fprofile-correction -Wno-missing-profile "-fprofile-dir=${SPHSWE_PGO_DIR}")
+  # Stale profiles (sources edited after training) only warn; GCC makes the mismatch an error.
+  target_compile_options(sphswe_flags INTERFACE -fprofile-use -fprofile-correction -Wno-missing-profile
+    -Wno-error=coverage-mismatch "-fprofile-dir=${SPHSWE_PGO_DIR}")
   target_link_options(sphswe_flags INTERFACE -fprofile-use)
 elseif(NOT SPHSWE_PGO STREQUAL "")
   message(FATAL_ERROR "SPHSWE_PGO must be '', 'generate' or 'use', not '${SPHSWE_PGO}'")
