@@ -71,7 +71,7 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
         FieldRegistry r = make_registry();
         return r;
       }()),
-      search_(1, config.sort) {
+      search_(1, config.sort), scratch_(std::make_unique<Scratch>()) {
   const FieldRegistry& reg = store_.registry();
   // Each id by its own name, so the order of the Fields members cannot go out of step.
   f_.sg = reg.require("sg");
@@ -461,6 +461,15 @@ inline real horizontal_sum(const T& v) {
 
 }  // namespace
 
+/// Buffers the passes reuse from step to step (wall-ghost sums per particle).
+struct ReachModel::Scratch {
+  std::vector<MomentSums<real>> ghost_moments;
+  std::vector<RateSums<real>> ghost_rates;
+};
+
+ReachModel::~ReachModel() = default;
+ReachModel::ReachModel(ReachModel&&) noexcept = default;
+
 void ReachModel::pass_kernel_moments() {
   const real* sg = store_.data(f_.sg);
   const real* u = store_.data(f_.u);
@@ -470,7 +479,8 @@ void ReachModel::pass_kernel_moments() {
   const real* c = store_.data(f_.c);
   const real* level = store_.data(f_.level);
   const real g = config_.gravity;
-  std::vector<MomentSums<real>> ghost(store_.size());
+  std::vector<MomentSums<real>>& ghost = scratch_->ghost_moments;  // reused: no allocation per pass
+  ghost.assign(store_.size(), MomentSums<real>{});
   // Mirror ghosts at walls (scalar: only a few particles).
   for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
     const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1, 0, 0, 0};
@@ -572,7 +582,8 @@ void ReachModel::pass_rates() {
                         T(zb[i]), T(P[i]), T(phi[i]), T(B[i]), T(inv_l[i]), T(inv_lbar[i]), T(grad_level[i]),
                         T(one_sided[i]), T(shore[i])};
   };
-  std::vector<RateSums<real>> ghost(store_.size());
+  std::vector<RateSums<real>>& ghost = scratch_->ghost_rates;
+  ghost.assign(store_.size(), RateSums<real>{});
   for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
     // A mirrored ghost's surface slope is mirrored too.
     rate_pair(ghost[i], particle_i(real{}, i), 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j],

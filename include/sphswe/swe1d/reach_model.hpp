@@ -91,6 +91,8 @@ struct Solver1DConfig {
 class ReachModel final : public sim::Model {
  public:
   ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config);
+  ~ReachModel() override;
+  ReachModel(ReachModel&&) noexcept;
 
   std::string key() const override { return "1d"; }
   ParticleStore& store() override { return store_; }
@@ -152,6 +154,8 @@ class ReachModel final : public sim::Model {
   NeighbourSearch search_;
   real h_cap_ = 0;
   real last_time_ = 0;  ///< start time of the current step, for diagnostics
+  struct Scratch;
+  std::unique_ptr<Scratch> scratch_;
 };
 
 }  // namespace sphswe::swe1d
