@@ -15,11 +15,6 @@ ParticleStore::ParticleStore(std::string set_name, FieldRegistry registry)
   grow(simd_width);
 }
 
-real* ParticleStore::field_pointer(FieldId field) noexcept {
-  AlignedBuffer<real>& arena = arena_of_[field] == FieldAccess::hot ? hot_ : cold_;
-  return arena.data() + static_cast<std::size_t>(slot_[field]) * capacity_;
-}
-
 void ParticleStore::grow(std::size_t min_capacity) {
   // Capacity is a multiple of the SIMD batch (and so of 64 bytes for doubles on AVX-512; of
   // 8 reals in any case), keeping every field's start aligned.

@@ -76,7 +76,10 @@ class ParticleStore {
   std::uint64_t order_generation() const noexcept { return order_generation_; }
 
  private:
-  real* field_pointer(FieldId field) noexcept;
+  real* field_pointer(FieldId field) noexcept {  // inline: called in per-particle code
+    AlignedBuffer<real>& arena = arena_of_[field] == FieldAccess::hot ? hot_ : cold_;
+    return arena.data() + static_cast<std::size_t>(slot_[field]) * capacity_;
+  }
   void grow(std::size_t min_capacity);
   void fill_padding(std::size_t from);
   void rebuild_index_of() const;
