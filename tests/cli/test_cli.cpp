@@ -2,6 +2,8 @@
 // case files written into a fresh temporary folder per test, and its exit code, messages and
 // output files are checked (README, "Running cases"; engine/app/main.cpp).
 #include <doctest/doctest.h>
+
+#include "support/shell.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -99,15 +101,7 @@ unsigned line_number(const std::string& text, const std::string& line) {
   return 0;
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string quoted = "'";
-  for (const char c : s) {
-    if (c == '\'') quoted.append("'\\''");
-    else quoted.push_back(c);
-  }
-  quoted.push_back('\'');
-  return quoted;
-}
+using sphswe::testing::shell_quote;
 
 struct Result {
   int exit_code = -1;

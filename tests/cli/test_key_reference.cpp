@@ -2,6 +2,8 @@
 // exactly what `sphswe schema` prints, so the documentation cannot drift from the schema in
 // engine/sim/case_schema.cpp. cases/update_key_reference.sh regenerates it.
 #include <doctest/doctest.h>
+
+#include "support/shell.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,15 +29,7 @@ std::string read_text(const fs::path& file) {
   return text.str();
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string quoted = "'";
-  for (const char c : s) {
-    if (c == '\'') quoted.append("'\\''");
-    else quoted.push_back(c);
-  }
-  quoted.push_back('\'');
-  return quoted;
-}
+using sphswe::testing::shell_quote;
 
 // Offsets of every line of `text` that is exactly `line`.
 std::vector<std::size_t> lines_equal_to(const std::string& text, const std::string& line) {
