@@ -15,5 +15,11 @@ foreach(source IN LISTS SPHSWE_TEST_SOURCES)
     SPHSWE_CLI_PATH="$<TARGET_FILE:sphswe>"
     SPHSWE_CASES_DIR="${PROJECT_SOURCE_DIR}/cases")
   add_test(NAME ${area}/${unit} COMMAND ${unit})
-  set_tests_properties(${area}/${unit} PROPERTIES TIMEOUT 600 LABELS ${area})
+  # Validation runs (test_*_validation) carry the label "validation": the sanitizer preset
+  # skips them (they take minutes under ASan; the release preset runs them in seconds).
+  set(labels ${area})
+  if(unit MATCHES "_validation$")
+    list(APPEND labels validation)
+  endif()
+  set_tests_properties(${area}/${unit} PROPERTIES TIMEOUT 600 LABELS "${labels}")
 endforeach()
