@@ -315,8 +315,6 @@ void ReachModel::split_thin_particles() {
 }
 
 void ReachModel::update_neighbours(real lookahead) {
-  // Healthy positions first: a non-finite one would otherwise surface as a binning error.
-  check_health(last_time_);
   if (config_.split_thin && !config_.depth_by_summation) split_thin_particles();
   // The smoothing lengths the particles want (before the grid's clamp) size the grid.
   const std::size_t n = store_.size();
@@ -745,7 +743,6 @@ StageSpec ReachModel::stage(sim::StepPhase phase, const sim::StepContext& contex
     case sim::StepPhase::neighbours:
       return {"1d.neighbours", {"1d.state", "step"}, {"1d.order", "1d.state", "1d.state0", "1d.rates", "1d.derived"},
               [this, ctx] {
-                last_time_ = ctx->time;
                 real umax = 0;
                 for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, std::abs(store_.data(f_.u)[i]));
                 update_neighbours(1.5 * umax * ctx->dt);

@@ -63,7 +63,8 @@ class Model {
   /// Particle and place with the smallest stable step, for a time-step collapse message.
   virtual std::string describe_limiting_particle(real cfl) const = 0;
   /// Throws NumericalFailure naming particle, place and time if the state is not finite
-  /// or a depth is negative.
+  /// or a depth is negative. The driver calls it before the first step and after every
+  /// step, so stages may take a finite state as given.
   virtual void check_health(real time) const = 0;
   /// Fills output-only fields (chainage, x, y, discharge, ...) before a frame is written.
   virtual void refresh_output_fields() = 0;

@@ -153,7 +153,6 @@ class ReachModel final : public sim::Model {
   Fields f_{};
   NeighbourSearch search_;
   real h_cap_ = 0;
-  real last_time_ = 0;  ///< start time of the current step, for diagnostics
   struct Scratch;
   std::unique_ptr<Scratch> scratch_;
 };
