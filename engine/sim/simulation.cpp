@@ -195,21 +195,24 @@ Simulation::Simulation(const io::CaseFile& case_file) : case_file_(case_file) {
     root.table("case").fail("name", "must be a non-empty name without '/'");
   if (auto reaches = build_reach_model(root)) models_.push_back(std::move(reaches));
   if (models_.empty()) root.fail("", "the case has no model: add at least one [[reach]]");
-  // Probe definitions are checked here too, so `sphswe check` catches them.
+  // Probes are resolved (and checked) here, so `sphswe check` catches bad ones; run() only
+  // opens their files. Only 1D models exist so far: they sample at (reach, s).
+  const auto* reaches = dynamic_cast<const swe1d::ReachModel*>(models_.front().get());
+  probe_model_ = reaches;
   for (const io::Params& g : root.table_array("gauge")) {
     if (g.string("reach").empty()) g.fail("reach", "2D gauges need a 2D region; give the reach of a 1D gauge");
-    auto* reaches = dynamic_cast<const swe1d::ReachModel*>(models_.front().get());
+    std::size_t r = 0;
     try {
-      const std::size_t r = reaches->reach_index(g.string("reach"));
-      if (g.real("s") < 0 || g.real("s") > reaches->reach(r).length()) g.fail("s", "is outside the reach");
+      r = reaches->reach_index(g.string("reach"));
     } catch (const InputError& e) {
-      if (std::string(e.what()).find("no reach") != std::string::npos) g.fail("reach", e.what());
-      throw;
+      g.fail("reach", e.what());
     }
+    if (g.real("s") < 0 || g.real("s") > reaches->reach(r).length()) g.fail("s", "is outside the reach");
+    const auto xy = reaches->reach(r).position(g.real("s"));
+    gauge_sites_.push_back({g.string("name"), {g.string("reach"), g.real("s"), xy[0], xy[1]}});
   }
   for (const io::Params& p : root.table_array("profile")) {
     if (p.string("reach").empty()) p.fail("reach", "2D profiles need a 2D region; give the reach of a 1D profile");
-    auto* reaches = dynamic_cast<const swe1d::ReachModel*>(models_.front().get());
     std::size_t r = 0;
     try {
       r = reaches->reach_index(p.string("reach"));
@@ -222,6 +225,17 @@ Simulation::Simulation(const io::CaseFile& case_file) : case_file_(case_file) {
     if (p.real("to") >= 0 && p.real("to") <= p.real("from")) p.fail("to", "must be greater than 'from'");
     for (real t : p.reals("times"))
       if (t < 0) p.fail("times", "times must be >= 0");
+    ProfileLine line{p.string("name"), {}, p.reals("times")};
+    std::sort(line.times.begin(), line.times.end());
+    const swe1d::Reach& reach = reaches->reach(r);
+    const real from = p.real("from"), to = p.real("to") < 0 ? length : p.real("to");
+    const auto samples = static_cast<std::size_t>(p.integer("samples"));
+    for (std::size_t k = 0; k < samples; ++k) {
+      const real s = from + (to - from) * static_cast<real>(k) / static_cast<real>(samples - 1);
+      const auto xy = reach.position(s);
+      line.points.push_back({reach.name(), s, xy[0], xy[1]});
+    }
+    profile_lines_.push_back(std::move(line));
   }
 }
 
@@ -291,33 +305,19 @@ RunSummary Simulation::run(const RunOptions& options) {
   Probes probes;
   probes.folder = out_dir / "probes";
   probes.gauge_interval = root.table("output").real("gauge_interval");
-  auto* reaches = dynamic_cast<const swe1d::ReachModel*>(models_.front().get());
-  for (const io::Params& g : root.table_array("gauge")) {
-    Probes::Gauge gauge{g.string("name"), reaches, {g.string("reach"), g.real("s"), 0, 0}, {}};
-    const auto xy = reaches->reach(reaches->reach_index(gauge.point.reach)).position(gauge.point.s);
-    gauge.point.x = xy[0];
-    gauge.point.y = xy[1];
+  const ProbeColumns columns = probe_model_->probe_columns();
+  for (const GaugeSite& site : gauge_sites_) {
+    Probes::Gauge gauge{site.name, probe_model_, site.point, {}};
     gauge.file.open(probes.folder / ("gauge_" + gauge.name + ".csv"));
-    const ProbeColumns cols = reaches->probe_columns();
     gauge.file << "time [s]";
-    for (std::size_t c = 0; c < cols.names.size(); ++c) gauge.file << ',' << cols.names[c] << " [" << cols.units[c] << ']';
-    gauge.file << "\n# reach " << gauge.point.reach << ", s = " << gauge.point.s << " m, x = " << xy[0]
-               << " m, y = " << xy[1] << " m\n";
+    for (std::size_t c = 0; c < columns.names.size(); ++c)
+      gauge.file << ',' << columns.names[c] << " [" << columns.units[c] << ']';
+    gauge.file << "\n# reach " << site.point.reach << ", s = " << site.point.s << " m, x = " << site.point.x
+               << " m, y = " << site.point.y << " m\n";
     probes.gauges.push_back(std::move(gauge));
   }
-  for (const io::Params& p : root.table_array("profile")) {
-    Probes::Profile profile{p.string("name"), reaches, {}, p.reals("times"), 0};
-    std::sort(profile.times.begin(), profile.times.end());
-    const swe1d::Reach& reach = reaches->reach(reaches->reach_index(p.string("reach")));
-    const real from = p.real("from"), to = p.real("to") < 0 ? reach.length() : p.real("to");
-    const auto samples = static_cast<std::size_t>(p.integer("samples"));
-    for (std::size_t k = 0; k < samples; ++k) {
-      const real s = from + (to - from) * static_cast<real>(k) / static_cast<real>(samples - 1);
-      const auto xy = reach.position(s);
-      profile.points.push_back({reach.name(), s, xy[0], xy[1]});
-    }
-    probes.profiles.push_back(std::move(profile));
-  }
+  for (const ProfileLine& line : profile_lines_)
+    probes.profiles.push_back({line.name, probe_model_, line.points, line.times, 0});
 
   ResultWriter writer(out_dir, case_name_, case_file_.resolved_key_values(), case_file_.resolved_toml());
   VolumeLedger ledger;

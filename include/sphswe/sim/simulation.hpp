@@ -51,7 +51,21 @@ class Simulation {
   struct Probes;
   void build_graph();
 
+  /// A gauge or profile resolved from the case: where it samples.
+  struct GaugeSite {
+    std::string name;
+    ProbePoint point;
+  };
+  struct ProfileLine {
+    std::string name;
+    std::vector<ProbePoint> points;
+    std::vector<real> times;  ///< sorted
+  };
+
   io::CaseFile case_file_;
+  const Model* probe_model_ = nullptr;  ///< the model that samples probes (the 1D reaches for now)
+  std::vector<GaugeSite> gauge_sites_;
+  std::vector<ProfileLine> profile_lines_;
   std::string case_name_;
   std::vector<std::unique_ptr<Model>> models_;
   StepContext context_;
