@@ -6,6 +6,33 @@ using namespace sphswe::io;
 
 namespace {
 
+/// [[reach.boundary]] and [[region.boundary]]: an open boundary (boundary/boundary_condition.hpp).
+TableSpec boundary_table(bool two_d) {
+  TableSpec b{.name = "boundary",
+              .description = two_d ? "an open boundary on a straight edge of the region's outline"
+                                   : "an open end of the reach (ends without one are walls)"};
+  b.keys = {string_key("name", "boundary name: probes/boundary_<name>.csv")};
+  if (two_d)
+    b.keys.push_back(integer_key("edge", "1", "outline edge index: edge k runs from point k to point k+1").at_least(0));
+  else
+    b.keys.push_back(string_key("end", "which end of the reach").one_of({"upstream", "downstream"}));
+  b.keys.insert(
+      b.keys.end(),
+      {string_key("kind", "discharge: subcritical inflow Q; stage: depth or level given; rating: outflow Q(level); "
+                          "normal_depth: outflow by Manning's formula at slope 'slope'; supercritical_inflow: Q and "
+                          "depth given; free: nothing imposed (extrapolated, supercritical outflow)")
+           .one_of({"discharge", "stage", "rating", "normal_depth", "supercritical_inflow", "free"}),
+       real_key("discharge", "m^3/s", "discharge, supercritical_inflow: constant inflow Q (or give 'hydrograph')", 0.0)
+           .at_least(0),
+       pair_list_key("hydrograph", "s, m^3/s", "discharge, supercritical_inflow: inflow (t, Q), linear between points", {}),
+       real_key("depth", "m", "stage, supercritical_inflow: depth above the bed at the boundary", 0.0).at_least(0),
+       real_key("level", "m", "stage: water-surface level (or give 'depth' or 'stage')", 0.0),
+       pair_list_key("stage", "s, m", "stage: level hydrograph (t, level), linear between points", {}),
+       pair_list_key("rating", "m, m^3/s", "rating: outflow (level, Q), Q non-decreasing", {}),
+       real_key("slope", "1", "normal_depth: energy slope (0: the bed slope at the boundary)", 0.0).at_least(0)});
+  return b;
+}
+
 TableSpec build_schema() {
   TableSpec case_table{.name = "case", .description = "what the case is", .required = true};
   case_table.keys = {string_key("name", "case name: names the default output folder out/<name>/"),
@@ -88,10 +115,8 @@ TableSpec build_schema() {
                 real_key("spacing", "m", "particle spacing (equal_mass: where the area is largest)").above(0),
                 string_key("layout", "equal_mass: equal particle volumes; uniform: equal spacing", "equal_mass")
                     .one_of({"equal_mass", "uniform"}),
-                real_key("manning", "s/m^(1/3)", "Manning roughness n", 0.0).at_least(0),
-                string_key("upstream", "upstream end (s = 0)", "wall").one_of({"wall"}),
-                string_key("downstream", "downstream end (s = length)", "wall").one_of({"wall"})};
-  reach.table_arrays = {station, bed_feature, initial};
+                real_key("manning", "s/m^(1/3)", "Manning roughness n", 0.0).at_least(0)};
+  reach.table_arrays = {station, bed_feature, initial, boundary_table(false)};
 
   TableSpec arc{.name = "arc", .description = "an edge of the region's outline (or of an island) that is a circular arc"};
   arc.keys = {string_key("outline", "'outer' for the region's outline, else the name of an island", "outer"),

@@ -40,6 +40,86 @@ swe1d::CrossSection section_from(const io::Params& station) {
   }
 }
 
+/// An open boundary from its [[reach.boundary]] / [[region.boundary]] table. The keys each kind
+/// uses are checked here: a key given that the kind does not use is an error, not ignored.
+/// `manning` and `bed_slope` (the bed's fall in the outward direction) serve normal_depth.
+boundary::BoundaryCondition boundary_condition_from(const io::Params& t, real manning, real bed_slope) {
+  boundary::BoundaryCondition bc;
+  bc.name = t.string("name");
+  const std::string& kind = t.string("kind");
+  using K = boundary::Kind;
+  bc.kind = kind == "discharge"              ? K::discharge
+            : kind == "stage"                ? K::stage
+            : kind == "rating"               ? K::rating
+            : kind == "normal_depth"         ? K::normal_depth
+            : kind == "supercritical_inflow" ? K::supercritical_inflow
+                                             : K::free;
+  const std::vector<std::string> data_keys{"discharge", "hydrograph", "depth", "level", "stage", "rating", "slope"};
+  std::vector<std::string> used;
+  auto table = [&](const char* key) {
+    try {
+      const auto points = t.pairs(key);
+      return boundary::Table(std::vector<std::array<real, 2>>(points.begin(), points.end()));
+    } catch (const InputError& e) {
+      t.fail(key, e.what());
+    }
+  };
+  auto constant = [](real v) { return boundary::Table({{0, v}}); };
+  auto one_of = [&](std::vector<std::string> keys) {
+    std::string given;
+    int count = 0;
+    for (const std::string& k : keys)
+      if (t.was_given(k)) {
+        given = k;
+        ++count;
+      }
+    std::string list;
+    for (std::size_t k = 0; k < keys.size(); ++k) list += (k ? (k + 1 == keys.size() ? " or '" : ", '") : "'") + keys[k] + "'";
+    if (count != 1) t.fail("", "kind '" + kind + "' needs exactly one of " + list);
+    used.insert(used.end(), keys.begin(), keys.end());
+    return given;
+  };
+  if (bc.kind == K::discharge || bc.kind == K::supercritical_inflow) {
+    const std::string q = one_of({"discharge", "hydrograph"});
+    bc.discharge = q == "discharge" ? constant(t.real("discharge")) : table("hydrograph");
+    if (q == "hydrograph")
+      for (const auto& p : t.pairs("hydrograph"))
+        if (p[1] < 0) t.fail("hydrograph", "discharges must be >= 0 (this boundary lets water in)");
+  }
+  if (bc.kind == K::supercritical_inflow) {
+    one_of({"depth"});
+    bc.depth = constant(t.real("depth"));
+    if (!(t.real("depth") > 0)) t.fail("depth", "must be > 0");
+  }
+  if (bc.kind == K::stage) {
+    const std::string d = one_of({"depth", "level", "stage"});
+    if (d == "depth") bc.depth = constant(t.real("depth"));
+    else if (d == "level") bc.level = constant(t.real("level"));
+    else bc.level = table("stage");
+  }
+  if (bc.kind == K::rating) {
+    one_of({"rating"});
+    bc.rating = table("rating");
+    const auto points = t.pairs("rating");
+    if (points.size() < 2) t.fail("rating", "needs at least 2 (level, Q) points");
+    for (std::size_t k = 1; k < points.size(); ++k)
+      if (points[k][1] < points[k - 1][1]) t.fail("rating", "discharge must not fall as the level rises");
+  }
+  if (bc.kind == K::normal_depth) {
+    used.push_back("slope");
+    bc.friction_slope = t.was_given("slope") ? t.real("slope") : bed_slope;
+    if (!(bc.friction_slope > 0))
+      t.fail("slope", "normal_depth needs a positive slope (the bed falls " + std::to_string(bed_slope) +
+                          " towards the boundary; give 'slope')");
+    bc.manning = manning;
+    if (!(manning > 0)) t.fail("kind", "normal_depth needs a Manning n > 0 on the reach or region");
+  }
+  for (const std::string& k : data_keys)
+    if (t.was_given(k) && std::find(used.begin(), used.end(), k) == used.end())
+      t.fail(k, "does not apply to kind '" + kind + "'");
+  return bc;
+}
+
 /// The [physics] and [neighbour] parameters both models share.
 sim::SchemeConfig scheme_config(const io::Params& root) {
   const io::Params physics = root.table("physics");
@@ -128,6 +208,15 @@ std::unique_ptr<swe1d::ReachModel> build_reach_model(const io::Params& root) {
     setup.spacing = table.real("spacing");
     setup.equal_mass = table.string("layout") == "equal_mass";
     if (setup.spacing > 0.5 * reach->length()) table.fail("spacing", "is more than half the reach length");
+    for (const io::Params& b : table.table_array("boundary")) {
+      const bool upstream = b.string("end") == "upstream";
+      auto& slot = upstream ? setup.upstream_boundary : setup.downstream_boundary;
+      if (slot) b.fail("end", "the " + b.string("end") + " end already has a boundary");
+      const real ds = std::min(setup.spacing, 0.5 * reach->length());
+      const real fall = upstream ? (reach->bed(ds) - reach->bed(0)) / ds
+                                 : (reach->bed(reach->length() - ds) - reach->bed(reach->length())) / ds;
+      slot = boundary_condition_from(b, setup.manning, fall);
+    }
     setups.push_back(setup);
   }
   return std::make_unique<swe1d::ReachModel>(std::move(setups), config);
@@ -282,18 +371,40 @@ struct Simulation::Probes {
   };
   std::vector<Gauge> gauges;
   std::vector<Profile> profiles;
+  /// probes/boundary_<name>.csv per open boundary, in the order of boundary_samples().
+  std::vector<std::pair<const Model*, std::vector<std::ofstream>>> boundary_files;
   std::filesystem::path folder;
   real next_gauge_time = 0, gauge_interval = 0.1;
 
+  void open_boundary_files(const std::vector<std::unique_ptr<Model>>& models) {
+    for (const auto& model : models) {
+      std::vector<std::ofstream> files;
+      for (const BoundarySample& b : model->boundary_samples()) {
+        files.emplace_back(folder / ("boundary_" + b.name + ".csv"));
+        files.back() << "time [s],depth [m],level [m],discharge [m^3/s],inflow [m^3],outflow [m^3]\n"
+                     << "# " << model->key() << " open boundary '" << b.name
+                     << "': boundary state; discharge into the domain; cumulative volumes in and out\n";
+      }
+      if (!files.empty()) boundary_files.emplace_back(model.get(), std::move(files));
+    }
+  }
   void sample_gauges(real time) {
     for (Gauge& g : gauges) {
       g.file << std::setprecision(10) << time;
       for (real v : g.model->sample(g.point)) g.file << ',' << std::setprecision(10) << v;
       g.file << '\n';
     }
+    for (auto& [model, files] : boundary_files) {
+      const std::vector<BoundarySample> samples = model->boundary_samples();
+      for (std::size_t k = 0; k < samples.size() && k < files.size(); ++k)
+        files[k] << std::setprecision(10) << time << ',' << samples[k].depth << ',' << samples[k].level << ','
+                 << samples[k].discharge << ',' << samples[k].inflow << ',' << samples[k].outflow << '\n';
+    }
   }
   void flush() {
     for (Gauge& g : gauges) g.file.flush();
+    for (auto& entry : boundary_files)
+      for (std::ofstream& f : entry.second) f.flush();
   }
   /// Earliest pending profile time after `time`, or +inf.
   real next_profile_time() const {
@@ -505,6 +616,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   }
   for (const ProfileLine& line : profile_lines_)
     probes.profiles.push_back({line.name, line.model, line.points, line.times, 0});
+  probes.open_boundary_files(models_);
 
   ResultWriter writer(out_dir, case_name_, case_file_.resolved_key_values(), case_file_.resolved_toml());
   VolumeLedger ledger;

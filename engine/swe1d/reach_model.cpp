@@ -52,6 +52,7 @@ FieldRegistry make_registry() {
   cold("d", "m", "depth above the bed", 0, true);
   cold("Q", "m^3/s", "discharge A u", 0, true);
   cold("reach", "1", "index of the reach (order of [[reach]] in the case file)", 0, true);
+  cold("role", "1", "0: water; 1: buffer particle beyond an open end (imposed state, not stored water)", 0, true);
   cold("sg0", "m", "global chainage at the start of the step");
   cold("u0", "m/s", "velocity at the start of the step");
   cold("A0", "m^2", "area at the start of the step", 1);
@@ -97,6 +98,7 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
   f_.d = reg.require("d");
   f_.Q = reg.require("Q");
   f_.reach = reg.require("reach");
+  f_.role = reg.require("role");
   f_.sg0 = reg.require("sg0");
   f_.u0 = reg.require("u0");
   f_.A0 = reg.require("A0");
@@ -114,6 +116,25 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
         throw InputError("two reaches are named '" + reaches_[r].reach->name() + "'");
   }
   offset_.assign(reaches_.size(), 0);
+  end_index_.assign(reaches_.size(), {-1, -1});
+  end_bed_slope_.assign(reaches_.size(), {0, 0});
+  for (std::size_t r = 0; r < reaches_.size(); ++r) {
+    const Reach& reach = *reaches_[r].reach;
+    // The bed beyond an end continues with the slope over the last spacing (buffer particles).
+    const real ds = std::min(reaches_[r].spacing, 0.5 * reach.length());
+    end_bed_slope_[r] = {(reach.bed(ds) - reach.bed(0)) / ds,
+                         (reach.bed(reach.length()) - reach.bed(reach.length() - ds)) / ds};
+    for (bool upstream : {true, false}) {
+      const auto& condition = upstream ? reaches_[r].upstream_boundary : reaches_[r].downstream_boundary;
+      if (!condition) continue;
+      end_index_[r][upstream ? 0 : 1] = static_cast<int>(open_ends_.size());
+      OpenEnd end;
+      end.reach = r;
+      end.upstream = upstream;
+      end.condition = &*condition;
+      open_ends_.push_back(end);
+    }
+  }
   // A particle whose volume is a sliver (a segment cut by a shoreline) would get a tiny h and
   // see no neighbour: h never drops below half the reach's nominal smoothing length.
   for (const ReachSetup& setup : reaches_) h_floor_.push_back(0.5 * config_.h_factor * setup.spacing);
@@ -249,7 +270,6 @@ real ReachModel::wall_position(std::size_t r, bool upstream) const noexcept {
 }
 
 IndexRange ReachModel::wall_zone(std::size_t r, bool upstream) const noexcept {
-  // Particles within two cells of the wall: a superset of those within a kernel support.
   const CellGrid& grid = search_.grid();
   const real wall = wall_position(r, upstream);
   const real reach_width = 2 * grid.cell_size();
@@ -268,6 +288,7 @@ void ReachModel::for_each_wall_pair(PairBody&& body) const {
   // Every particle near a wall with the mirror image of every particle near that wall.
   for (std::size_t r = 0; r < reaches_.size(); ++r)
     for (bool upstream : {true, false}) {
+      if (!is_wall(r, upstream)) continue;
       const IndexRange zone = wall_zone(r, upstream);
       const real wall = wall_position(r, upstream);
       for (ParticleIndex i = zone.begin; i < zone.end; ++i)
@@ -288,7 +309,7 @@ void ReachModel::split_thin_particles() {
     // Not at a shore: a receding shoreline's last particle would spread its daughters up the
     // dry slope. There the cap holds instead.
     if (config_.h_factor * m[i] / A[i] > h_cap_ && m[i] > min_split_volume_[reach_of(i)] &&
-        store_.data(f_.shore)[i] < 0.5)
+        store_.data(f_.shore)[i] < 0.5 && store_.data(f_.role)[i] == 0)
       thin.push_back(static_cast<ParticleIndex>(i));
   if (thin.empty()) return;
   const std::size_t first = store_.append_copies(thin);
@@ -342,7 +363,7 @@ void ReachModel::derive_particle_state() {
       const real A = store_.data(f_.A)[i];
       const real d = sections.depth_of_area(blend, A);
       const real B = std::max(sections.top_width(blend, d), real(1e-12));
-      const real zb = reach.bed(blend, s);
+      const real zb = bed_at(r, blend, s);
       store_.data(f_.s)[i] = s;
       store_.data(f_.blend_k)[i] = static_cast<real>(blend.k);
       store_.data(f_.blend_t)[i] = blend.t;
@@ -539,6 +560,11 @@ void ReachModel::pass_kernel_moments() {
       regulariser = (1 - edge_side) + edge_side * open;
     }
     store_.data(f_.shore)[i] = 1 - regulariser;
+    if (store_.data(f_.role)[i] != 0) {  // a buffer's far side is no edge of the water
+      store_.data(f_.one_sided)[i] = 0;
+      store_.data(f_.shore)[i] = 0;
+      regulariser = 1;
+    }
     // Quadratic in the departure: a switch linear in u would turn the O(1) regulariser
     // imbalance at a shoreline into a force proportional to u, i.e. exponential growth of
     // round-off; with the square, round-off (1e-16) stays round-off.
@@ -671,7 +697,10 @@ void ReachModel::summation_area() {
 }
 
 void ReachModel::compute_rates() {
-  if (config_.depth_by_summation) summation_area();
+  if (config_.depth_by_summation) {
+    summation_area();
+    apply_boundary_states();  // buffer particles keep the boundary's area
+  }
   derive_particle_state();
   pass_kernel_moments();
   pass_rates();
@@ -680,6 +709,11 @@ void ReachModel::compute_rates() {
 void ReachModel::initialise() {
   search_.request_resort();
   update_neighbours(0);
+  if (!open_ends_.empty()) {
+    derive_particle_state();  // depths for the boundaries' interior samples
+    update_open_boundaries(0);
+    update_neighbours(0);
+  }
   compute_rates();
 }
 
@@ -690,6 +724,7 @@ void ReachModel::predict(real dt) {
   real *sg0 = store_.data(f_.sg0), *u0 = store_.data(f_.u0), *A0 = store_.data(f_.A0);
   const real *dudt = store_.data(f_.dudt), *dAdt = store_.data(f_.dAdt);
   const real *n_manning = store_.data(f_.manning), *radius = store_.data(f_.radius);
+  const real* role = store_.data(f_.role);
   const real g = config_.gravity;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
@@ -697,6 +732,7 @@ void ReachModel::predict(real dt) {
       u0[i] = u[i];
       A0[i] = A[i];
       sg[i] = sg0[i] + half * u0[i];
+      if (role[i] != 0) continue;  // buffer: the boundary state holds, it only moves
       const real friction = g * n_manning[i] * n_manning[i] * std::abs(u0[i]) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
       u[i] = (u0[i] + half * dudt[i]) / (1 + half * friction);
       if (!config_.depth_by_summation) A[i] = A0[i] * std::exp(half * dAdt[i] / A0[i]);
@@ -714,9 +750,14 @@ void ReachModel::correct(real dt) {
   const real *sg0 = store_.data(f_.sg0), *u0 = store_.data(f_.u0), *A0 = store_.data(f_.A0);
   const real *dudt = store_.data(f_.dudt), *dAdt = store_.data(f_.dAdt);
   const real *n_manning = store_.data(f_.manning), *radius = store_.data(f_.radius);
+  const real* role = store_.data(f_.role);
   const real g = config_.gravity;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      if (role[i] != 0) {  // buffer: the boundary state holds, it only moves
+        sg[i] = sg0[i] + dt * u0[i];
+        continue;
+      }
       const real u_half = u[i];
       const real friction = g * n_manning[i] * n_manning[i] * std::abs(u_half) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
       u[i] = (u0[i] + dt * dudt[i]) / (1 + dt * friction);
@@ -735,10 +776,10 @@ void ReachModel::reflect_at_walls() {
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t r = reach_of(i);
     const real lo = wall_position(r, true), hi = wall_position(r, false);
-    if (sg[i] < lo) {
+    if (sg[i] < lo && is_wall(r, true)) {
       sg[i] = 2 * lo - sg[i];
       u[i] = std::abs(u[i]);
-    } else if (sg[i] > hi) {
+    } else if (sg[i] > hi && is_wall(r, false)) {
       sg[i] = 2 * hi - sg[i];
       u[i] = -std::abs(u[i]);
     }
@@ -751,6 +792,7 @@ StageSpec ReachModel::stage(sim::StepPhase phase, const sim::StepContext& contex
   switch (phase) {
     case sim::StepPhase::neighbours:
       body = [this, ctx] {
+        update_open_boundaries(ctx->time);
         real umax = 0;
         for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, std::abs(store_.data(f_.u)[i]));
         update_neighbours(1.5 * umax * ctx->dt);
@@ -839,10 +881,20 @@ void ReachModel::refresh_output_fields() {
 }
 
 real ReachModel::stored_volume() const {
-  // Volume is carried by the particles: sum of m (constant per particle).
+  // Volume is carried by the water particles: sum of m (constant per particle); buffer
+  // particles are outside the reaches and counted when they cross an end.
   real total = 0;
-  for (std::size_t i = 0; i < store_.size(); ++i) total += store_.data(f_.m)[i];
+  const real *m = store_.data(f_.m), *role = store_.data(f_.role);
+  for (std::size_t i = 0; i < store_.size(); ++i)
+    if (role[i] == 0) total += m[i];
   return total;
+}
+
+std::size_t ReachModel::water_particle_count() const {
+  std::size_t count = 0;
+  const real* role = store_.data(f_.role);
+  for (std::size_t i = 0; i < store_.size(); ++i) count += role[i] == 0;
+  return count;
 }
 
 sim::ProbeColumns ReachModel::probe_columns() const {
@@ -881,6 +933,219 @@ std::vector<real> ReachModel::sample(const sim::ProbePoint& point) const {
   // Below a third of a full neighbourhood the point is taken as dry (beyond a shoreline).
   if (weight < 0.3) return dry;
   return {wd / weight, wl / weight, wu / weight, wa / weight, wq / weight, zb};
+}
+
+// ---------------------------------------------------------------------------------------
+// Open ends (header: buffer particles, conversions, ledger).
+
+real ReachModel::bed_at(std::size_t r, const SectionBlend& blend, real s) const noexcept {
+  const Reach& reach = *reaches_[r].reach;
+  if (s < 0) return reach.bed(0) + s * end_bed_slope_[r][0];
+  if (s > reach.length()) return reach.bed(reach.length()) + (s - reach.length()) * end_bed_slope_[r][1];
+  return reach.bed(blend, s);
+}
+
+int ReachModel::open_end_of(std::size_t i) const noexcept {
+  const std::size_t r = reach_of(i);
+  const real s = store_.data(f_.sg)[i] - offset_[r];
+  if (s < 0) return end_index_[r][0];
+  if (s > reaches_[r].reach->length()) return end_index_[r][1];
+  return -1;
+}
+
+void ReachModel::set_boundary_state(OpenEnd& end, real time) const {
+  const std::size_t r = end.reach;
+  const Reach& reach = *reaches_[r].reach;
+  const StationSeries& sections = reach.sections();
+  const real s_end = end.upstream ? 0 : reach.length();
+  const real line = offset_[r] + s_end;
+  const real inward = end.upstream ? 1 : -1;  // direction of +s into the reach; outward normal -inward
+  // Interior state next to the end: Shepard sum over the water particles inside (normalised).
+  const IndexRange zone = wall_zone(r, end.upstream);
+  const real *sg = store_.data(f_.sg), *m = store_.data(f_.m), *A = store_.data(f_.A), *h = store_.data(f_.h);
+  const real *u = store_.data(f_.u), *d = store_.data(f_.d), *role = store_.data(f_.role);
+  real weight = 0, wd = 0, wu = 0, h_near = config_.h_factor * reaches_[r].spacing;
+  // Sampled one smoothing length inside: at the line itself the last particle to enter
+  // dominates the one-sided sum and feeds the boundary state straight back (inlet noise, and
+  // with it a drift of the particles' area from their spacing of several per cent).
+  const real probe = line + inward * h_near;
+  for (ParticleIndex j = zone.begin; j < zone.end; ++j) {
+    if (role[j] != 0 || reach_of(j) != r || inward * (sg[j] - line) < 0) continue;
+    const real w = m[j] / A[j] * Kernel::value(std::abs(sg[j] - probe), 1 / h[j]);
+    if (w > 0) h_near = std::max(h_near, h[j]);
+    weight += w;
+    wd += w * d[j];
+    wu += w * u[j];
+  }
+  // A one-sided full neighbourhood weighs about 1/2; much less is a dry end.
+  const bool wet = weight > 0.15;
+  const boundary::State interior{wet ? wd / weight : real(0), wet ? -inward * wu / weight : real(0)};
+  const SectionBlend blend = sections.blend_at(s_end);
+  const boundary::Section section{[&sections, blend](real e) { return sections.area(blend, e); },
+                                  [&sections, blend](real e) { return std::max(sections.top_width(blend, e), real(1e-12)); },
+                                  [&sections, blend](real e) { return sections.hydraulic_radius(blend, e); }};
+  const real zb = reach.bed(blend, s_end);
+  const boundary::State b = end.condition->state(time, section, zb, interior, config_.gravity);
+  end.depth = b.depth;
+  end.area = b.depth > 0 ? sections.area(blend, b.depth) : 0;
+  end.velocity = -inward * b.normal_velocity;
+  end.level = zb + b.depth;
+  // Deep enough for the largest kernel support that reaches across the line.
+  end.buffer_depth = 2 * std::max(h_near, config_.h_factor * reaches_[r].spacing) + reaches_[r].spacing;
+}
+
+void ReachModel::apply_boundary_states() {
+  if (open_ends_.empty()) return;
+  const std::size_t n = store_.size();
+  real *u = store_.data(f_.u), *A = store_.data(f_.A), *h = store_.data(f_.h), *role = store_.data(f_.role);
+  const real* m = store_.data(f_.m);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (role[i] == 0) continue;
+    const int e = open_end_of(i);
+    if (e < 0) continue;
+    const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
+    if (!(end.area > 0)) continue;
+    u[i] = end.velocity;
+    A[i] = end.area;
+    h[i] = std::min(std::max(config_.h_factor * m[i] / end.area, h_floor_[end.reach]), h_cap_);
+  }
+}
+
+void ReachModel::update_open_boundaries(real time) {
+  if (open_ends_.empty()) return;
+  for (OpenEnd& end : open_ends_) set_boundary_state(end, time);
+  const std::size_t n = store_.size();
+  real* role = store_.data(f_.role);
+  const real *sg = store_.data(f_.sg), *m = store_.data(f_.m);
+  // Per end: its buffer particles, and the outermost one's distance beyond the end (-1: none).
+  std::vector<std::vector<ParticleIndex>> buffers(open_ends_.size());
+  std::vector<real> outermost(open_ends_.size(), -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (store_.is_marked(i)) continue;
+    const std::size_t r = reach_of(i);
+    const real s = sg[i] - offset_[r], length = reaches_[r].reach->length();
+    const int e = open_end_of(i);
+    if (role[i] == 0) {
+      if (e < 0) continue;
+      role[i] = 1;  // water that crossed an open end leaves the reach here
+      open_ends_[static_cast<std::size_t>(e)].outflow += m[i];
+    }
+    // A buffer particle inside the reach: water from the nearer end.
+    const int from = e >= 0 ? e : end_index_[r][s < 0.5 * length ? 0 : 1];
+    if (from < 0) continue;
+    OpenEnd& end = open_ends_[static_cast<std::size_t>(from)];
+    if (end.condition->imposes_inflow()) {  // the conveyor decides (run_conveyor)
+      buffers[static_cast<std::size_t>(from)].push_back(static_cast<ParticleIndex>(i));
+      continue;
+    }
+    if (e < 0) {
+      role[i] = 0;
+      end.inflow += m[i];
+      continue;
+    }
+    const real beyond = end.upstream ? -s : s - length;
+    if (beyond > end.buffer_depth || !(end.area > 0)) store_.mark_for_removal(i);
+    else outermost[static_cast<std::size_t>(e)] = std::max(outermost[static_cast<std::size_t>(e)], beyond);
+  }
+  for (std::size_t e = 0; e < open_ends_.size(); ++e) {
+    OpenEnd& end = open_ends_[e];
+    if (end.condition->imposes_inflow()) {
+      run_conveyor(end, buffers[e], time);
+      continue;
+    }
+    // Stage, rating, free: where the boundary velocity points into the reach, or the buffer is
+    // empty, new buffer particles one spacing apart fill it up to its depth (each A_b x spacing).
+    const ReachSetup& setup = reaches_[end.reach];
+    const real inward_speed = end.upstream ? end.velocity : -end.velocity;
+    const bool fill = outermost[e] < 0 || inward_speed > 0;
+    if (!(end.area > 0) || !fill) continue;
+    const real spacing = setup.spacing;
+    std::vector<real> beyond;
+    for (real b = outermost[e] < 0 ? 0.5 * spacing : outermost[e] + spacing; b <= end.buffer_depth; b += spacing)
+      beyond.push_back(b);
+    if (beyond.empty()) continue;
+    const std::size_t first = store_.append(beyond.size());
+    const real length = setup.reach->length();
+    for (std::size_t k = 0; k < beyond.size(); ++k) {
+      const std::size_t i = first + k;
+      const real s = end.upstream ? -beyond[k] : length + beyond[k];
+      store_.data(f_.sg)[i] = offset_[end.reach] + s;
+      store_.data(f_.m)[i] = end.area * spacing;
+      store_.data(f_.reach)[i] = static_cast<real>(end.reach);
+      store_.data(f_.role)[i] = 1;
+      store_.data(f_.manning)[i] = setup.manning;
+    }
+  }
+  apply_boundary_states();
+}
+
+void ReachModel::run_conveyor(OpenEnd& end, std::vector<ParticleIndex>& buffer, real time) {
+  const ReachSetup& setup = reaches_[end.reach];
+  const real length = setup.reach->length();
+  real* sg = store_.data(f_.sg);
+  const real* m = store_.data(f_.m);
+  real* role = store_.data(f_.role);
+  auto beyond_of = [&](ParticleIndex i) {
+    const real s = sg[i] - offset_[end.reach];
+    return end.upstream ? -s : s - length;
+  };
+  if (!(end.conveyor_volume > 0)) end.conveyor_volume = std::max(end.area, real(1e-12)) * setup.spacing;
+  // The buffer moved with the last step's flux: advance the phase by that volume.
+  end.phase += end.last_flux * (time - end.last_time) / end.conveyor_volume;
+  end.last_time = time;
+  std::sort(buffer.begin(), buffer.end(), [&](ParticleIndex a, ParticleIndex b) { return beyond_of(a) < beyond_of(b); });
+  std::size_t entered = 0;
+  for (; entered < buffer.size() && (end.phase >= 1 || beyond_of(buffer[entered]) < 0); ++entered) {
+    const ParticleIndex i = buffer[entered];
+    role[i] = 0;  // crosses the end: water, counted at the line
+    end.inflow += m[i];
+    if (beyond_of(i) >= 0) {  // kinematics left it a hair short of the line
+      const real inside = 1e-6 * setup.spacing;
+      sg[i] = offset_[end.reach] + (end.upstream ? inside : length - inside);
+    }
+    end.phase = std::max(end.phase - 1, real(0));
+  }
+  end.phase = std::min(end.phase, real(1));
+  const bool flowing = end.area > 0 && (end.upstream ? end.velocity : -end.velocity) > 0;
+  end.last_flux = flowing ? end.area * std::abs(end.velocity) : 0;
+  std::size_t wanted = 0;
+  real spacing = 0;
+  if (flowing) {
+    spacing = end.conveyor_volume / end.area;
+    wanted = static_cast<std::size_t>(std::ceil(end.buffer_depth / spacing)) + 1;
+  }
+  const std::size_t kept = buffer.size() - entered;
+  for (std::size_t k = wanted; k < kept; ++k) store_.mark_for_removal(buffer[entered + k]);
+  const std::size_t first = wanted > kept ? store_.append(wanted - kept) : store_.size();
+  sg = store_.data(f_.sg);
+  for (std::size_t k = 0; k < wanted; ++k) {
+    const std::size_t i = k < kept ? buffer[entered + k] : first + (k - kept);
+    const real beyond = (static_cast<real>(k) + 1 - end.phase) * spacing;
+    sg[i] = offset_[end.reach] + (end.upstream ? -beyond : length + beyond);
+    if (k >= kept) {
+      store_.data(f_.m)[i] = end.conveyor_volume;
+      store_.data(f_.reach)[i] = static_cast<real>(end.reach);
+      store_.data(f_.role)[i] = 1;
+      store_.data(f_.manning)[i] = setup.manning;
+    }
+  }
+}
+
+sim::BoundaryTotals ReachModel::boundary_totals() const {
+  sim::BoundaryTotals totals;
+  for (const OpenEnd& end : open_ends_) {
+    totals.inflow += end.inflow;
+    totals.outflow += end.outflow;
+  }
+  return totals;
+}
+
+std::vector<sim::BoundarySample> ReachModel::boundary_samples() const {
+  std::vector<sim::BoundarySample> samples;
+  for (const OpenEnd& end : open_ends_)
+    samples.push_back({end.condition->name, end.depth, end.level,
+                       end.area * (end.upstream ? end.velocity : -end.velocity), end.inflow, end.outflow});
+  return samples;
 }
 
 }  // namespace sphswe::swe1d

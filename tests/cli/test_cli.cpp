@@ -353,6 +353,28 @@ TEST_CASE("bad input exits 2 with a message naming file, line and key, and write
                   "pair"};
   }
 
+  // Open boundaries: each kind's data are checked, and data a kind does not use are errors.
+  const auto with_boundary = [&](const std::string& table) {
+    return replaced(base_case, "[[gauge]]\n", "[[reach.boundary]]\nname = \"in\"\nend = \"upstream\"\n" + table + "[[gauge]]\n");
+  };
+  SUBCASE("open boundary: a discharge inflow without its discharge") {
+    v.text = with_boundary("kind = \"discharge\"\n");
+    v.expected = {at_line(v.text, "[[reach.boundary]]"), "'reach[0].boundary[0]'", "'discharge' or 'hydrograph'"};
+  }
+  SUBCASE("open boundary: a key its kind does not use") {
+    v.text = with_boundary("kind = \"discharge\"\ndischarge = 1.0\ndepth = 2.0\n");
+    v.expected = {at_line(v.text, "depth = 2.0"), "'reach[0].boundary[0].depth'", "does not apply to kind 'discharge'"};
+  }
+  SUBCASE("open boundary: a hydrograph whose times do not increase") {
+    v.text = with_boundary("kind = \"discharge\"\nhydrograph = [[0.0, 1.0], [10.0, 2.0], [5.0, 1.0]]\n");
+    v.expected = {at_line(v.text, "hydrograph = [[0.0, 1.0], [10.0, 2.0], [5.0, 1.0]]"), "'reach[0].boundary[0].hydrograph'",
+                  "increasing"};
+  }
+  SUBCASE("open boundary: normal depth on a flat bed without a slope") {
+    v.text = with_boundary("kind = \"normal_depth\"\n");
+    v.expected = {"'reach[0].boundary[0]", "positive slope"};
+  }
+
   // 2D regions: geometry that cannot be built is bad input too, named by key and line.
   const std::string region_case =
       "[case]\nname = \"basin\"\n[time]\nend = 0.5\n[[region]]\nname = \"basin\"\n"

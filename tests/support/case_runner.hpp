@@ -22,18 +22,20 @@ struct CaseRun {
   const sim::Model& model(std::size_t k = 0) const { return *simulation->models().at(k); }
 };
 
-inline std::filesystem::path case_path(const std::string& name) {
-  return std::filesystem::path(SPHSWE_CASES_DIR) / name / "case.toml";
+inline std::filesystem::path case_path(const std::string& name, const std::string& file = "case.toml") {
+  return std::filesystem::path(SPHSWE_CASES_DIR) / name / file;
 }
 
-inline CaseRun run_case(const std::string& name, const std::vector<std::string>& overrides = {}) {
+/// Runs cases/<name>/<file> (a case folder may hold variants besides case.toml).
+inline CaseRun run_case(const std::string& name, const std::vector<std::string>& overrides = {},
+                        const std::string& file = "case.toml") {
   static std::atomic<int> counter{0};
   CaseRun run;
   run.out_dir = std::filesystem::temp_directory_path() /
                 ("sphswe_test_" + name + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   std::filesystem::remove_all(run.out_dir);
-  const io::CaseFile file = io::load_case(case_path(name), sim::case_schema(), overrides);
-  run.simulation = std::make_unique<sim::Simulation>(file);
+  const io::CaseFile loaded = io::load_case(case_path(name, file), sim::case_schema(), overrides);
+  run.simulation = std::make_unique<sim::Simulation>(loaded);
   sim::RunOptions options;
   options.out_dir = run.out_dir;
   options.quiet = true;

@@ -34,6 +34,14 @@ struct BoundaryTotals {
   real exchange = 0;  ///< received from the other model at 1D-2D interfaces (negative: given)
 };
 
+/// The state at one open boundary, for probes/boundary_<name>.csv.
+struct BoundarySample {
+  std::string name;
+  real depth = 0, level = 0;  ///< boundary state (m)
+  real discharge = 0;         ///< imposed or resulting discharge into the domain (m^3/s)
+  real inflow = 0, outflow = 0;  ///< cumulative volumes through this boundary (m^3)
+};
+
 /// One sampled point of a gauge or a profile; which columns exist depends on the model.
 struct ProbeColumns {
   std::vector<std::string> names;  ///< e.g. "d", "level", "u"
@@ -75,6 +83,8 @@ class Model {
   /// Water volume held by the particles (m^3).
   virtual real stored_volume() const = 0;
   virtual BoundaryTotals boundary_totals() const = 0;
+  /// One entry per open boundary (none for closed models).
+  virtual std::vector<BoundarySample> boundary_samples() const { return {}; }
 
   /// Probe sampling (normalised kernel sums at points): gauge and profile columns.
   virtual ProbeColumns probe_columns() const = 0;

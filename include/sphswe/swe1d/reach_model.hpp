@@ -43,23 +43,33 @@
 //     Verlet, stable for oscillations where the explicit midpoint rule amplifies them).
 // Closed reach ends (walls) mirror the particles within reach of the wall: ghost at
 // 2 s_wall - s_j with -u_j and the same area, level and mass.
+// Open reach ends (boundary/boundary_condition.hpp) hold a buffer of particles beyond the end,
+// at least a kernel support deep (2 max h + one spacing), carrying the boundary state (area
+// and velocity from the imposed datum and the outgoing characteristic of the water next to
+// the end, sampled by a Shepard sum at the end). Buffer particles move with that velocity and
+// take no rates. Each step, before the neighbour update: a buffer particle that has crossed
+// into the reach becomes water (inflow += its volume), water that has crossed out becomes
+// buffer (outflow += its volume), buffer particles beyond the buffer depth are removed, and
+// where the boundary velocity points into the reach new buffer particles (volume A_b x
+// spacing, one spacing apart) enter at the far side, so the inflow is A_b u_b = Q. The
+// ledger is thus counted at the boundary line, particle by particle.
 //
 // Storage: one ParticleStore ("particles1d") for all reaches; the neighbour grid works on
 // the global chainage sg = offset(reach) + s, with gaps between reaches wider than any
 // kernel support so particles of different reaches never meet.
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "sphswe/boundary/boundary_condition.hpp"
 #include "sphswe/neighbour/neighbour_search.hpp"
 #include "sphswe/sim/model.hpp"
 #include "sphswe/sim/scheme_config.hpp"
 #include "sphswe/swe1d/reach.hpp"
 
 namespace sphswe::swe1d {
-
-enum class EndKind { wall };
 
 /// Initial water on [from, to) of a reach: depth or level, velocity or discharge.
 struct InitialPiece {
@@ -72,7 +82,8 @@ struct InitialPiece {
 struct ReachSetup {
   std::shared_ptr<const Reach> reach;
   real manning = 0;  ///< Manning n (s/m^(1/3))
-  EndKind upstream_end = EndKind::wall, downstream_end = EndKind::wall;
+  /// Open ends; none: a wall.
+  std::optional<boundary::BoundaryCondition> upstream_boundary, downstream_boundary;
   std::vector<InitialPiece> initial;
   real spacing = 1;  ///< particle spacing where the area is largest (equal mass) or everywhere (uniform), m
   bool equal_mass = true;
@@ -98,7 +109,9 @@ class ReachModel final : public sim::Model {
   void check_health(real time) const override;
   void refresh_output_fields() override;
   real stored_volume() const override;
-  sim::BoundaryTotals boundary_totals() const override { return {}; }
+  sim::BoundaryTotals boundary_totals() const override;
+  std::vector<sim::BoundarySample> boundary_samples() const override;
+  std::size_t water_particle_count() const override;
   sim::ProbeColumns probe_columns() const override;
   std::vector<real> sample(const sim::ProbePoint& point) const override;
 
@@ -115,7 +128,7 @@ class ReachModel final : public sim::Model {
 
   struct Fields {
     FieldId sg, h, m, u, A, level, c, phi, P, inv_l, inv_lbar, div, grad_level, one_sided, shore, zb, B;  // hot
-    FieldId s, x, y, d, Q, reach, sg0, u0, A0, dudt, dAdt, blend_k, blend_t, radius, manning;  // cold
+    FieldId s, x, y, d, Q, reach, role, sg0, u0, A0, dudt, dAdt, blend_k, blend_t, radius, manning;  // cold
   };
   const Fields& fields() const noexcept { return f_; }
 
@@ -130,7 +143,31 @@ class ReachModel final : public sim::Model {
   void predict(real dt);
   void correct(real dt);
   void reflect_at_walls();
+  /// An open end: its condition, the boundary state of this step and its volume totals.
+  struct OpenEnd {
+    std::size_t reach = 0;
+    bool upstream = true;
+    const boundary::BoundaryCondition* condition = nullptr;
+    real depth = 0, area = 0, velocity = 0, level = 0;  ///< boundary state (velocity along +s)
+    real buffer_depth = 0;                             ///< how far the buffer reaches beyond the end (m)
+    real inflow = 0, outflow = 0;                      ///< cumulative volumes (m^3)
+    // Conveyor of an inflow end (discharge, supercritical_inflow): buffer particles of one
+    // volume m0 at spacing m0 / A_b, at (k + 1 - phase) spacings beyond the end; the phase
+    // advances by Q dt / m0, so exactly one particle enters per m0 of inflow.
+    real conveyor_volume = 0, phase = 0.5, last_time = 0, last_flux = 0;
+  };
+  /// Boundary states, conversions between water and buffer, removal and creation (header).
+  void update_open_boundaries(real time);
+  void run_conveyor(OpenEnd& end, std::vector<ParticleIndex>& buffer, real time);
+  void set_boundary_state(OpenEnd& end, real time) const;
+  void apply_boundary_states();
+  /// The open end whose buffer holds particle i (beyond an end of its reach), or -1.
+  int open_end_of(std::size_t i) const noexcept;
+  bool is_wall(std::size_t r, bool upstream) const noexcept { return end_index_[r][upstream ? 0 : 1] < 0; }
+  /// Bed elevation, extended beyond the reach ends with the end slope (buffer particles).
+  real bed_at(std::size_t r, const SectionBlend& blend, real s) const noexcept;
   real wall_position(std::size_t r, bool upstream) const noexcept;
+  /// Particles within two cells inside the end of reach r (a superset of a kernel support).
   IndexRange wall_zone(std::size_t r, bool upstream) const noexcept;
   /// body(i, j, wall): i near a wall, j's mirror image in it (walls are mirror ghosts).
   template <class PairBody>
@@ -142,6 +179,9 @@ class ReachModel final : public sim::Model {
   std::vector<real> h_floor_;  ///< smallest h per reach (m)
   std::vector<real> min_split_volume_;  ///< no split below this volume, per reach (m^3)
   std::size_t split_count_ = 0;
+  std::vector<OpenEnd> open_ends_;
+  std::vector<std::array<int, 2>> end_index_;      ///< per reach: open end index (upstream, downstream), -1: wall
+  std::vector<std::array<real, 2>> end_bed_slope_;  ///< per reach: dzb/ds at s = 0 and s = length
   Solver1DConfig config_;
   ParticleStore store_;
   Fields f_{};

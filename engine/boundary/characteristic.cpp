@@ -1,0 +1,102 @@
+#include "sphswe/boundary/characteristic.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace sphswe::boundary {
+namespace {
+
+// 16-point Gauss-Legendre on [0, 1].
+constexpr std::array<real, 8> gauss_x{0.0950125098376374, 0.2816035507792589, 0.4580167776572274, 0.6178762444026438,
+                                      0.7554044083550030, 0.8656312023878318, 0.9445750230732326, 0.9894009349916499};
+constexpr std::array<real, 8> gauss_w{0.1894506104550685, 0.1826034150449236, 0.1691565193950025, 0.1495959888165767,
+                                      0.1246289712555339, 0.0951585116824928, 0.0622535239386479, 0.0271524594117541};
+
+/// Root of an increasing f on [lo, hi] with f(lo) < 0 < f(hi): bisection to 1e-13 relative.
+template <class F>
+real bisect(F&& f, real lo, real hi) {
+  for (int k = 0; k < 200 && hi - lo > 1e-13 * hi; ++k) {
+    const real mid = 0.5 * (lo + hi);
+    (f(mid) < 0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// A depth above which f (increasing) is positive, found by doubling from `start`.
+template <class F>
+real upper_bracket(F&& f, real start) {
+  real hi = std::max(start, real(1e-6));
+  for (int k = 0; k < 200 && !(f(hi) > 0); ++k) hi *= 2;
+  return hi;
+}
+
+}  // namespace
+
+Section Section::unit_width() {
+  return {[](real d) { return d; }, [](real) { return real(1); }, [](real d) { return d; }};
+}
+
+real riemann_function(const Section& section, real depth, real g) {
+  if (!(depth > 0)) return 0;
+  // e = d s^2 takes out the 1/sqrt(e) singularity at the bed: the integrand
+  // 2 d s sqrt(g B / A(d s^2)) tends to 2 sqrt(g d) as s -> 0 (constant for a rectangle).
+  real sum = 0;
+  for (std::size_t k = 0; k < gauss_x.size(); ++k)
+    for (const real s : {0.5 * (1 - gauss_x[k]), 0.5 * (1 + gauss_x[k])}) {
+      const real e = depth * s * s;
+      sum += 0.5 * gauss_w[k] * 2 * depth * s * std::sqrt(g * section.top_width(e) / section.area(e));
+    }
+  return sum;
+}
+
+State inflow_with_discharge(const Section& section, real discharge, real r_plus, real g) {
+  if (!(discharge > 0)) return with_stage(section, 0, r_plus, g);
+  const auto f = [&](real d) { return riemann_function(section, d, g) - discharge / section.area(d) - r_plus; };
+  const real hi = upper_bracket(f, 1.0);
+  const real d = bisect(f, 0, hi);
+  return {d, -discharge / section.area(d)};
+}
+
+State with_stage(const Section& section, real depth, real r_plus, real g) {
+  const real d = std::max(depth, real(0));
+  return {d, d > 0 ? r_plus - riemann_function(section, d, g) : real(0)};
+}
+
+State outflow_with_rating(const Section& section, const std::function<real(real)>& rating, real r_plus, real g) {
+  if (!(r_plus > 0)) return {0, 0};
+  // The flux A (R+ - w) rises to its maximum at critical flow (u_n = c) and falls beyond:
+  // find the critical depth of R+ (d/dd [A (R+ - w)] = B (u_n - c) = 0).
+  const auto w = [&](real d) { return riemann_function(section, d, g); };
+  const real d_zero = bisect([&](real d) { return w(d) - r_plus; }, 0, upper_bracket([&](real d) { return w(d) - r_plus; }, 1.0));
+  const auto excess_speed = [&](real d) {  // c - u_n on the branch u_n = R+ - w(d): increasing
+    const real c = std::sqrt(g * section.area(d) / section.top_width(d));
+    return c - (r_plus - w(d));
+  };
+  const real d_critical = bisect(excess_speed, 0, d_zero);
+  const auto balance = [&](real d) { return section.area(d) * (r_plus - w(d)) - rating(d); };  // falls beyond d_critical
+  if (!(balance(d_critical) > 0)) return {d_critical, r_plus - w(d_critical)};
+  const real d = bisect([&](real e) { return -balance(e); }, d_critical, d_zero);
+  return {d, r_plus - w(d)};
+}
+
+real segment_inflow_speed(real discharge, const std::function<real(std::size_t)>& r_plus,
+                          const std::function<real(std::size_t)>& width, std::size_t samples, real g,
+                          const std::function<void(std::size_t, real)>& depth_out) {
+  // Per unit width w = 2 sqrt(g d): d_k(U) = ((R+_k + U) / 2)^2 / g for R+_k + U > 0.
+  const auto depth_at = [&](std::size_t k, real speed) {
+    const real w = std::max(r_plus(k) + speed, real(0));
+    return 0.25 * w * w / g;
+  };
+  const auto delivered = [&](real speed) {
+    real q = 0;
+    for (std::size_t k = 0; k < samples; ++k) q += speed * depth_at(k, speed) * width(k);
+    return q - discharge;  // increasing in speed >= 0
+  };
+  real speed = 0;
+  if (discharge > 0) speed = bisect(delivered, 0, upper_bracket(delivered, 1.0));
+  for (std::size_t k = 0; k < samples; ++k) depth_out(k, depth_at(k, speed));
+  return speed;
+}
+
+}  // namespace sphswe::boundary

@@ -1,0 +1,51 @@
+#pragma once
+// What an open boundary imposes, and the boundary state that follows from it and the
+// interior (characteristic.hpp). One description serves 1D reach ends and 2D segments.
+//   discharge            subcritical inflow, Q(t) >= 0 given (constant or a hydrograph)
+//   stage                depth or level given (constant or a stage hydrograph); in or out
+// Where the interior flows out supercritically, stage, rating and normal_depth impose nothing
+// (both characteristics leave) and the boundary takes the interior state, as free does.
+//   rating               outflow Q(level) from a table
+//   normal_depth         outflow Q(d) = A R^(2/3) sqrt(S) / n (Manning), S given
+//   supercritical_inflow Q(t) and depth given (both characteristics enter)
+//   free                 nothing imposed: the interior state is extrapolated (supercritical outflow)
+#include <array>
+#include <string>
+#include <vector>
+
+#include "sphswe/boundary/characteristic.hpp"
+
+namespace sphswe::boundary {
+
+enum class Kind { discharge, stage, rating, normal_depth, supercritical_inflow, free };
+
+/// A piecewise-linear function y(x) from (x, y) points, held constant beyond the ends.
+class Table {
+ public:
+  Table() = default;
+  explicit Table(std::vector<std::array<real, 2>> points);  ///< x strictly increasing (InputError otherwise)
+  bool empty() const noexcept { return points_.empty(); }
+  real operator()(real x) const noexcept;
+
+ private:
+  std::vector<std::array<real, 2>> points_;
+};
+
+struct BoundaryCondition {
+  std::string name;  ///< probes/boundary_<name>.csv
+  Kind kind = Kind::free;
+  Table discharge;  ///< Q(t), m^3/s into the domain (discharge, supercritical_inflow)
+  Table depth;      ///< d(t) above the boundary's bed (stage by depth, supercritical_inflow)
+  Table level;      ///< level(t) (stage by level)
+  Table rating;     ///< Q(level) leaving (rating)
+  real friction_slope = 0;  ///< normal_depth: the energy slope S
+  real manning = 0;         ///< normal_depth: Manning n (s/m^(1/3))
+
+  /// The boundary state at `time` from the interior state next to it. `bed` is the bed
+  /// elevation at the boundary (levels become depths with it).
+  State state(real time, const Section& section, real bed, const State& interior, real g) const;
+  /// True for kinds that only ever let water in (their buffers create particles).
+  bool imposes_inflow() const noexcept { return kind == Kind::discharge || kind == Kind::supercritical_inflow; }
+};
+
+}  // namespace sphswe::boundary

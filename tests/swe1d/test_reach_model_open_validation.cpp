@@ -1,0 +1,87 @@
+// 1D open boundaries (boundary/, swe1d/reach_model) against closed forms: uniform flow at
+// Manning's normal depth, Goutal & Maurel's bump in its three regimes (Bernoulli and mass;
+// Rankine-Hugoniot for the jump), and the volume ledger counted at the boundary lines. Each
+// prints its figures.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "support/analytic_solutions.hpp"
+#include "support/case_runner.hpp"
+
+using namespace sphswe;
+using sphswe::testing::run_case;
+
+TEST_CASE("uniform flow: a trapezoidal channel settles to Manning's normal depth") {
+  const auto run = run_case("uniform_flow_1d");
+  const double Q = 20, normal = testing::normal_depth_trapezoid(Q, 10, 2, 0.03, 1e-3);
+  double worst_depth = 0, worst_discharge = 0;
+  for (double s = 200; s <= 1800; s += 5) {  // the middle 80 % of the 2 km reach
+    const auto v = run.model().sample({"channel", s, 0, 0});
+    worst_depth = std::max(worst_depth, std::abs(v[0] - normal) / normal);
+    worst_discharge = std::max(worst_discharge, std::abs(v[4] - Q) / Q);
+  }
+  const sim::BoundaryTotals totals = run.model().boundary_totals();
+  std::printf("uniform flow (Q = 20 m^3/s, normal depth %.4f m), t = 3600 s, middle 80 %%:\n"
+              "  max |d - d_n| / d_n = %.3f %%, max |Q - 20| / 20 = %.3f %%; inflow %.1f m^3 (Q t = %.1f), "
+              "outflow %.1f m^3, volume closure %.1e\n",
+              normal, 100 * worst_depth, 100 * worst_discharge, totals.inflow, Q * 3600, totals.outflow,
+              run.summary.worst_relative_closure);
+  CHECK(worst_depth <= 0.005);
+  CHECK(worst_discharge <= 0.005);
+  // The inflow is counted particle by particle at the line: Q t to within one particle
+  // (about 75 m^3 here) plus the buffer's start-up.
+  CHECK(std::abs(totals.inflow - Q * 3600) <= 200);
+  CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-6);
+}
+
+namespace {
+
+using Regime = testing::BumpSteadyFlow::Regime;
+
+struct BumpRun {
+  double mean_relative_error, jump_position;
+};
+
+BumpRun run_bump(const char* file, const testing::BumpSteadyFlow& exact) {
+  const auto run = run_case("bump_1d", {}, file);
+  double sum = 0;
+  int count = 0;
+  for (double s = 0; s <= 25.0 + 1e-9; s += 0.05, ++count) {
+    const double d = run.model().sample({"channel", s, 0, 0})[0];
+    sum += std::abs(d - exact.depth(s)) / exact.depth(s);
+  }
+  // The jump: first point past the crest where the depth rises through the mean of the
+  // exact depths on either side of it.
+  double jump = -1;
+  if (exact.regime == Regime::jump) {
+    const double d1 = exact.root(exact.E_up, exact.x_jump, false), d2 = exact.conjugate(d1);
+    for (double s = 10.5; s <= 25; s += 0.01)
+      if (run.model().sample({"channel", s, 0, 0})[0] >= 0.5 * (d1 + d2)) {
+        jump = s;
+        break;
+      }
+  }
+  std::printf("  %-18s mean |d - d_exact| / d_exact = %.3f %%, volume closure %.1e, %zu particles, wall %.1f s\n",
+              file, 100 * sum / count, run.summary.worst_relative_closure, run.summary.particles_1d,
+              run.summary.wall_seconds);
+  CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-6);
+  return {sum / count, jump};
+}
+
+}  // namespace
+
+TEST_CASE("bump: subcritical, transcritical and with a hydraulic jump, steady at t = 300 s") {
+  std::printf("bump (Goutal & Maurel 1997), spacing 0.05 m:\n");
+  const BumpRun sub = run_bump("case.toml", testing::BumpSteadyFlow(Regime::subcritical, 4.42, 2.0, 9.81));
+  CHECK(sub.mean_relative_error <= 0.01);
+  const BumpRun trans = run_bump("transcritical.toml", testing::BumpSteadyFlow(Regime::transcritical, 1.53, 0.66, 9.81));
+  CHECK(trans.mean_relative_error <= 0.02);
+  const testing::BumpSteadyFlow jump_exact(Regime::jump, 0.18, 0.33, 9.81);
+  const BumpRun jump = run_bump("jump.toml", jump_exact);
+  std::printf("  jump at %.2f m, exact %.3f m\n", jump.jump_position, jump_exact.x_jump);
+  CHECK(jump_exact.x_jump == doctest::Approx(11.665).epsilon(1e-3));  // SWASHES: about 11.665 m
+  CHECK(std::abs(jump.jump_position - jump_exact.x_jump) <= 0.5);
+}
