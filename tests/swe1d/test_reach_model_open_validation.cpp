@@ -1,12 +1,18 @@
 // 1D open boundaries (boundary/, swe1d/reach_model) against closed forms: uniform flow at
 // Manning's normal depth, Goutal & Maurel's bump in its three regimes (Bernoulli and mass;
-// Rankine-Hugoniot for the jump), and the volume ledger counted at the boundary lines. Each
-// prints its figures.
+// Rankine-Hugoniot for the jump), Sobey's H11 hydrograph routing against its reference, and the
+// volume ledger counted at the boundary lines. Each prints its figures.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "support/analytic_solutions.hpp"
 #include "support/case_runner.hpp"
@@ -84,4 +90,76 @@ TEST_CASE("bump: subcritical, transcritical and with a hydraulic jump, steady at
   std::printf("  jump at %.2f m, exact %.3f m\n", jump.jump_position, jump_exact.x_jump);
   CHECK(jump_exact.x_jump == doctest::Approx(11.665).epsilon(1e-3));  // SWASHES: about 11.665 m
   CHECK(std::abs(jump.jump_position - jump_exact.x_jump) <= 0.5);
+}
+
+namespace {
+
+/// Peak of a hydrograph: the vertex of a parabola fitted (least squares) to the points within
+/// 5 % of the largest value, so a digitised reference with a flat top gives a well-defined time.
+std::pair<double, double> hydrograph_peak(const std::vector<double>& t, const std::vector<double>& q) {
+  const double q_max = *std::max_element(q.begin(), q.end());
+  // Normal equations for q = c0 + c1 x + c2 x^2 with x = t - t_ref (conditioning).
+  double t_ref = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (q[k] >= 0.95 * q_max) t_ref += t[k], ++n;
+  t_ref /= n;
+  double S[5] = {0, 0, 0, 0, 0}, R[3] = {0, 0, 0};
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (q[k] < 0.95 * q_max) continue;
+    const double x = (t[k] - t_ref) / 1000;
+    double p = 1;
+    for (int e = 0; e < 5; ++e, p *= x) S[e] += p;
+    R[0] += q[k], R[1] += q[k] * x, R[2] += q[k] * x * x;
+  }
+  // Solve the 3x3 system by Cramer's rule.
+  const auto det = [](double a, double b, double c, double d, double e, double f, double g, double h, double i) {
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
+  };
+  const double D = det(S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4]);
+  const double c0 = det(R[0], S[1], S[2], R[1], S[2], S[3], R[2], S[3], S[4]) / D;
+  const double c1 = det(S[0], R[0], S[2], S[1], R[1], S[3], S[2], R[2], S[4]) / D;
+  const double c2 = det(S[0], S[1], R[0], S[1], S[2], R[1], S[2], S[3], R[2]) / D;
+  const double x = -c1 / (2 * c2);
+  return {t_ref + 1000 * x, c0 + c1 * x + c2 * x * x};
+}
+
+std::vector<std::vector<double>> read_csv_columns(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  REQUIRE_MESSAGE(in, "cannot read " << file.string());
+  std::vector<std::vector<double>> columns;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream row(line);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(row, cell, ','); ++c) {
+      if (columns.size() <= c) columns.emplace_back();
+      columns[c].push_back(std::stod(cell));
+    }
+  }
+  return columns;
+}
+
+}  // namespace
+
+TEST_CASE("H11 hydrograph routing: peak discharge and its time at 50 000 ft against Sobey's reference") {
+  const auto run = run_case("routing_h11_1d");
+  // Gauge columns: time, d, level, u, A, Q, zb.
+  const auto gauge = read_csv_columns(run.out_dir / "probes" / "gauge_x50000ft.csv");
+  const auto reference = read_csv_columns(std::filesystem::path(SPHSWE_TEST_DATA_DIR) /
+                                          "california_water_olympics" / "waterolympics.csv");
+  const auto [t_sim, q_sim] = hydrograph_peak(gauge[0], gauge[5]);
+  const auto [t_ref, q_ref] = hydrograph_peak(reference[0], reference[3]);
+  const double q_error = (q_sim - q_ref) / q_ref, t_error = (t_sim - t_ref) / t_ref;
+  const sim::BoundaryTotals totals = run.model().boundary_totals();
+  std::printf("H11 routing at 50 000 ft (spacing 10 m, %zu particles, wall %.1f s):\n"
+              "  peak %.3f m^3/s at %.0f s; reference %.3f m^3/s at %.0f s: discharge %+.2f %%, time %+.2f %%\n"
+              "  inflow %.0f m^3, outflow %.0f m^3, volume closure %.1e\n",
+              run.summary.particles_1d, run.summary.wall_seconds, q_sim, t_sim, q_ref, t_ref, 100 * q_error,
+              100 * t_error, totals.inflow, totals.outflow, run.summary.worst_relative_closure);
+  CHECK(std::abs(q_error) <= 0.02);
+  CHECK(std::abs(t_error) <= 0.02);
+  CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-6);
 }
