@@ -39,14 +39,8 @@ State BoundaryCondition::state(real time, const Section& section, real bed, cons
       return with_stage(section, d, r_plus, g);
     }
     case Kind::rating:
-      return outflow_with_rating(section, [&](real d) { return rating(bed + d); }, r_plus, g);
-    case Kind::normal_depth:
-      return outflow_with_rating(
-          section,
-          [&](real d) {
-            return section.area(d) * std::pow(section.hydraulic_radius(d), 2.0 / 3.0) * std::sqrt(friction_slope) / manning;
-          },
-          r_plus, g);
+      return outflow_with_rating(section, [&](real d) { return rating_scale * rating(bed + d); }, r_plus, g);
+    case Kind::normal_depth: return outflow_with_rating(section, normal_rating(section), r_plus, g);
     case Kind::supercritical_inflow: {
       const real d = depth(time);
       return {d, d > 0 ? -discharge(time) / section.area(d) : real(0)};
@@ -54,6 +48,41 @@ State BoundaryCondition::state(real time, const Section& section, real bed, cons
     case Kind::free: return interior;
   }
   return interior;
+}
+
+std::function<real(real)> BoundaryCondition::normal_rating(const Section& section) const {
+  return [this, &section](real d) {
+    return section.area(d) * std::pow(section.hydraulic_radius(d), 2.0 / 3.0) * std::sqrt(friction_slope) / manning;
+  };
+}
+
+State BoundaryCondition::normal_depth_state(const Section& section, const State& interior, real dt, real& r_minus_mean,
+                                            real g) const {
+  const real w = riemann_function(section, interior.depth, g);
+  const real c = interior.depth > 0 ? std::sqrt(g * section.area(interior.depth) / section.top_width(interior.depth)) : 0;
+  if (!(interior.depth > 0) || interior.normal_velocity >= c) return interior;  // supercritical or dry: pass through
+  const real r_plus = interior.normal_velocity + w;
+  const State rating = outflow_with_rating(section, normal_rating(section), r_plus, g);
+  const real target = rating.normal_velocity - riemann_function(section, rating.depth, g);
+  if (!std::isfinite(r_minus_mean)) r_minus_mean = target;
+  // The time over which friction takes over from inertia: u / (g S) (friction relaxes a velocity
+  // disturbance at fixed depth at the rate 2 g S / u; the longer u / (g S) reflected least in
+  // cases/channel_2d: 1.8-3.1 % of the pulse against 5.6-7.6 % with u / (2 g S), 4.8-6.6 % with
+  // 2 u / (g S), and 21-40 % for the plain rating; see that case's README).
+  const real relaxation = std::max(rating.normal_velocity, real(1e-3)) / (g * friction_slope);
+  r_minus_mean += (target - r_minus_mean) * std::min(dt / relaxation, real(1));
+  return from_invariants(section, r_plus, r_minus_mean, g);
+}
+
+State BoundaryCondition::absorbing_state(const Section& section, const State& interior, real dt, real& r_minus_mean,
+                                        real g) const {
+  const real w = riemann_function(section, interior.depth, g);
+  const real r_minus = interior.normal_velocity - w;
+  if (!std::isfinite(r_minus_mean)) r_minus_mean = r_minus;
+  r_minus_mean += (r_minus - r_minus_mean) * std::min(dt / relaxation_time, real(1));
+  const real c = interior.depth > 0 ? std::sqrt(g * section.area(interior.depth) / section.top_width(interior.depth)) : 0;
+  if (!(interior.depth > 0) || interior.normal_velocity >= c || interior.normal_velocity <= 0) return interior;
+  return from_invariants(section, interior.normal_velocity + w, r_minus_mean, g);
 }
 
 }  // namespace sphswe::boundary

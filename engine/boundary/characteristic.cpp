@@ -80,6 +80,14 @@ State outflow_with_rating(const Section& section, const std::function<real(real)
   return {d, r_plus - w(d)};
 }
 
+State from_invariants(const Section& section, real r_plus, real r_minus, real g) {
+  const real target = 0.5 * (r_plus - r_minus);
+  if (!(target > 0)) return {0, 0};
+  const auto f = [&](real d) { return riemann_function(section, d, g) - target; };
+  const real d = bisect(f, 0, upper_bracket(f, 1.0));
+  return {d, 0.5 * (r_plus + r_minus)};
+}
+
 real segment_inflow_speed(real discharge, const std::function<real(std::size_t)>& r_plus,
                           const std::function<real(std::size_t)>& width, std::size_t samples, real g,
                           const std::function<void(std::size_t, real)>& depth_out) {

@@ -29,7 +29,12 @@ TableSpec boundary_table(bool two_d) {
        real_key("level", "m", "stage: water-surface level (or give 'depth' or 'stage')", 0.0),
        pair_list_key("stage", "s, m", "stage: level hydrograph (t, level), linear between points", {}),
        pair_list_key("rating", "m, m^3/s", "rating: outflow (level, Q), Q non-decreasing", {}),
-       real_key("slope", "1", "normal_depth: energy slope (0: the bed slope at the boundary)", 0.0).at_least(0)});
+       real_key("slope", "1", "normal_depth: energy slope (0: the bed slope at the boundary)", 0.0).at_least(0),
+       real_key("relaxation_time", "s",
+                "free: averaging time of the incoming characteristic; > 0 makes a subcritical outflow absorbing "
+                "(waves much shorter than it leave without reflection); 0: plain extrapolation",
+                0.0)
+           .at_least(0)});
   return b;
 }
 
@@ -170,7 +175,7 @@ TableSpec build_schema() {
       real_key("bed_elevation", "m", "bed: elevation of the base plane at (0, 0)", 0.0),
       real_list_key("bed_slope", "1", "bed: slope (dz/dx, dz/dy) of the base plane", {0.0, 0.0}),
       string_key("bed_raster", "bed: ESRI ASCII grid (.asc) added to the plane, path relative to the case file", "")};
-  region.table_arrays = {arc, island, bed_feature_2d, initial_2d};
+  region.table_arrays = {arc, island, bed_feature_2d, initial_2d, boundary_table(true)};
 
   TableSpec gauge{.name = "gauge", .description = "a time series at a point"};
   gauge.keys = {string_key("name", "gauge name: probes/gauge_<name>.csv"),

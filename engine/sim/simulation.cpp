@@ -54,7 +54,8 @@ boundary::BoundaryCondition boundary_condition_from(const io::Params& t, real ma
             : kind == "normal_depth"         ? K::normal_depth
             : kind == "supercritical_inflow" ? K::supercritical_inflow
                                              : K::free;
-  const std::vector<std::string> data_keys{"discharge", "hydrograph", "depth", "level", "stage", "rating", "slope"};
+  const std::vector<std::string> data_keys{"discharge", "hydrograph", "depth",          "level",
+                                           "stage",     "rating",     "slope",          "relaxation_time"};
   std::vector<std::string> used;
   auto table = [&](const char* key) {
     try {
@@ -113,6 +114,10 @@ boundary::BoundaryCondition boundary_condition_from(const io::Params& t, real ma
                           " towards the boundary; give 'slope')");
     bc.manning = manning;
     if (!(manning > 0)) t.fail("kind", "normal_depth needs a Manning n > 0 on the reach or region");
+  }
+  if (bc.kind == K::free) {
+    used.push_back("relaxation_time");
+    bc.relaxation_time = t.real("relaxation_time");
   }
   for (const std::string& k : data_keys)
     if (t.was_given(k) && std::find(used.begin(), used.end(), k) == used.end())
@@ -338,6 +343,27 @@ std::unique_ptr<swe2d::RegionModel> build_region_model(const io::Params& root) {
     const auto box = setup.domain->bounding_box();
     if (setup.spacing > 0.25 * std::min(box[1][0] - box[0][0], box[1][1] - box[0][1]))
       table.fail("spacing", "is more than a quarter of the region's smaller extent");
+    for (const io::Params& b : table.table_array("boundary")) {
+      const auto& edges = setup.domain->outer().edges();
+      const auto edge = static_cast<std::size_t>(b.integer("edge"));
+      if (edge >= edges.size())
+        b.fail("edge", "the outline has only " + std::to_string(edges.size()) + " edges (0 to " +
+                           std::to_string(edges.size() - 1) + ")");
+      if (edges[edge].arc) b.fail("edge", "edge " + std::to_string(edge) + " is an arc; open boundaries need a straight edge");
+      if (table.string("wall") != "dummy") b.fail("edge", "open boundaries need wall = \"dummy\" on the region's outline");
+      for (const swe2d::OpenEdgeSetup& other : setup.open_edges)
+        if (other.edge == edge) b.fail("edge", "edge " + std::to_string(edge) + " already has a boundary");
+      // The bed's fall across the edge, outwards (normal_depth's default slope).
+      const geometry::Edge& e = edges[edge];
+      const real length = e.length();
+      const geometry::Point t{(e.b[0] - e.a[0]) / length, (e.b[1] - e.a[1]) / length};
+      const geometry::Point mid{0.5 * (e.a[0] + e.b[0]), 0.5 * (e.a[1] + e.b[1])};
+      geometry::Point out{-t[1], t[0]};
+      if (setup.domain->contains({mid[0] + 1e-6 * length * out[0], mid[1] + 1e-6 * length * out[1]})) out = {t[1], -t[0]};
+      const real step = setup.spacing;
+      const real fall = (setup.bed->elevation(mid[0] - step * out[0], mid[1] - step * out[1]) - setup.bed->elevation(mid[0], mid[1])) / step;
+      setup.open_edges.push_back({edge, boundary_condition_from(b, setup.manning, fall)});
+    }
     setups.push_back(std::move(setup));
   }
   for (std::size_t r = 0; r < setups.size(); ++r)

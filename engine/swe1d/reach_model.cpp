@@ -985,7 +985,15 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time) const {
                                   [&sections, blend](real e) { return std::max(sections.top_width(blend, e), real(1e-12)); },
                                   [&sections, blend](real e) { return sections.hydraulic_radius(blend, e); }};
   const real zb = reach.bed(blend, s_end);
-  const boundary::State b = end.condition->state(time, section, zb, interior, config_.gravity);
+  const boundary::BoundaryCondition& bc = *end.condition;
+  const real dt = time - end.state_time;
+  const boundary::State b =
+      bc.kind == boundary::Kind::free && bc.relaxation_time > 0 && wet
+          ? bc.absorbing_state(section, interior, dt, end.r_minus_mean, config_.gravity)
+      : bc.kind == boundary::Kind::normal_depth && wet
+          ? bc.normal_depth_state(section, interior, dt, end.r_minus_mean, config_.gravity)
+          : bc.state(time, section, zb, interior, config_.gravity);
+  end.state_time = time;
   end.depth = b.depth;
   end.area = b.depth > 0 ? sections.area(blend, b.depth) : 0;
   end.velocity = -inward * b.normal_velocity;

@@ -19,7 +19,7 @@ namespace sphswe::swe2d {
 namespace {
 
 using Kernel = WendlandC2<2>;
-constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2;
+constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2, buffer_kind = 3;
 
 FieldRegistry make_registry() {
   FieldRegistry r;
@@ -46,7 +46,7 @@ FieldRegistry make_registry() {
   hot("gy", "1", "water-surface slope d(level)/dy (renormalised)");
   hot("one_sided", "1", "how one-sided the neighbourhood is: 0 inside the water, 1 at an edge");
   hot("shore", "1", "1 at an edge held by a rising bed, 0 inside or at an open front", 0, true);
-  hot("kind", "1", "0 fluid, 1 dummy wall particle", 1, true);
+  hot("kind", "1", "0 fluid, 1 dummy wall particle, 2 mirror ghost, 3 buffer particle of an open boundary", 1, true);
   hot("region", "1", "index of the region (order of [[region]] in the case file)", -1, true);
   cold("m", "m^3", "water volume carried by the particle (constant; dummy: spacing^2 d)", 0, true);
   cold("Mxx", "1", "inverse renormalisation matrix, xx", 1);
@@ -94,7 +94,8 @@ inline void wall_pair(WallSums<T>& acc, const ParticleI<T>& i, const T& xj, cons
                       const T& uj, const T& vj, const T& levelj, const T& kindj, const T& regionj, const Mask& lanes) {
   const T rx = i.x - xj, ry = i.y - yj;
   const T r = xsimd::sqrt(rx * rx + ry * ry);
-  const auto use = lanes && (kindj == T(fluid_kind)) && same_region(i.region, regionj);
+  // Fluid and open-boundary buffer: the water a dummy stands next to.
+  const auto use = lanes && (kindj == T(fluid_kind) || kindj == T(buffer_kind)) && same_region(i.region, regionj);
   // The pair-mean h: every fluid particle that sees this dummy in its own sums is in the dummy's.
   const T w = select(use, Vj * Kernel::value(r, T(2) / (i.h + hj)), T(0));
   acc.w += w;
@@ -262,6 +263,46 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
                                  mirror_walls_.back().end());
     has_mirror_ = has_mirror_ || region_has_mirror_.back();
   }
+  for (std::size_t r = 0; r < regions_.size(); ++r) {
+    const geometry::Outline& outer = regions_[r].domain->outer();
+    for (const OpenEdgeSetup& open : regions_[r].open_edges) {
+      const std::string where = "region '" + regions_[r].name + "', boundary '" + open.condition.name + "': ";
+      if (open.edge >= outer.edges().size())
+        throw InputError(where + "the outline has no edge " + std::to_string(open.edge));
+      const geometry::Edge& e = outer.edges()[open.edge];
+      if (e.arc) throw InputError(where + "edge " + std::to_string(open.edge) + " is an arc; open boundaries need a straight edge");
+      if (!regions_[r].walls.empty() && regions_[r].walls[0].kind != WallKind::dummy)
+        throw InputError(where + "open boundaries need wall = \"dummy\" on the region's outline");
+      for (const OpenSegment& other : segments_)
+        if (other.region == r && other.edge == open.edge)
+          throw InputError(where + "edge " + std::to_string(open.edge) + " already has a boundary");
+      OpenSegment seg;
+      seg.region = r;
+      seg.edge = open.edge;
+      seg.condition = &open.condition;
+      seg.per_width = open.condition;
+      seg.start = e.a;
+      seg.length = e.length();
+      seg.tangent = {(e.b[0] - e.a[0]) / seg.length, (e.b[1] - e.a[1]) / seg.length};
+      // Outward: the normal whose side of the edge's midpoint is not water.
+      const geometry::Point mid{0.5 * (e.a[0] + e.b[0]), 0.5 * (e.a[1] + e.b[1])};
+      const geometry::Point left{-seg.tangent[1], seg.tangent[0]};
+      const real probe = 1e-6 * seg.length;
+      const bool left_is_water = regions_[r].domain->contains({mid[0] + probe * left[0], mid[1] + probe * left[1]});
+      seg.outward = left_is_water ? geometry::Point{-left[0], -left[1]} : left;
+      seg.columns = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(seg.length / regions_[r].spacing)));
+      seg.column_width = seg.length / static_cast<real>(seg.columns);
+      for (auto* v : {&seg.depth, &seg.normal_velocity, &seg.tangential_velocity, &seg.volume, &seg.last_flux})
+        v->assign(seg.columns, 0);
+      seg.phase.assign(seg.columns, 0.5);
+      seg.r_minus_mean.assign(seg.columns, -std::numeric_limits<real>::infinity());
+      if (seg.condition->kind == boundary::Kind::rating) {
+        // A rating gives the edge's whole discharge: per unit width it is Q / length.
+        seg.per_width.rating_scale = 1 / seg.length;
+      }
+      segments_.push_back(std::move(seg));
+    }
+  }
   for (std::size_t r = 0; r < regions_.size(); ++r) place_particles(r);
 
   real h_max = 0;
@@ -272,6 +313,7 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   }
   if (fluid_count_ == 0) throw InputError("2D model: the initial state has no water (no particles)");
   h_cap_ = config_.h_cap_factor * h_max;
+  for (std::size_t r = 0; r < regions_.size(); ++r) place_open_boundary_walls(r);
   // Splitting stops at a thousandth of the largest initial volume (about four generations).
   for (std::size_t i = 0; i < store_.size(); ++i)
     if (!is_wall(i)) min_split_volume_ = std::max(min_split_volume_, 1e-3 * store_.data(f_.m)[i]);
@@ -363,6 +405,18 @@ void RegionModel::place_particles(std::size_t r) {
   auto kind_of_wall = [&](std::size_t w) { return w < setup.walls.size() ? setup.walls[w].kind : WallKind::dummy; };
   auto walls = domain.wall_particles(dx, setup.wall_layers);
   std::erase_if(walls, [&](const geometry::Domain::WallParticle& w) { return kind_of_wall(w.wall) != WallKind::dummy; });
+  // No wall on an open edge: drop the dummies whose wall point lies on it (its own layers and
+  // the corner fills at its ends; place_open_boundary_walls continues the side walls instead).
+  for (const OpenSegment& seg : segments_) {
+    if (seg.region != r) continue;
+    std::erase_if(walls, [&](const geometry::Domain::WallParticle& w) {
+      if (w.wall != 0) return false;
+      const real qx = w.wall_point[0] - seg.start[0], qy = w.wall_point[1] - seg.start[1];
+      const real along = qx * seg.tangent[0] + qy * seg.tangent[1];
+      const real off = qx * seg.outward[0] + qy * seg.outward[1];
+      return std::abs(off) <= 1e-9 * seg.length && along >= -1e-9 * seg.length && along <= seg.length * (1 + 1e-9);
+    });
+  }
   const std::size_t first_wall = store_.append(walls.size());
   for (std::size_t k = 0; k < walls.size(); ++k) {
     const std::size_t i = first_wall + k;
@@ -572,8 +626,9 @@ void RegionModel::derive_particle_state() {
     real *x = store_.data(f_.x), *y = store_.data(f_.y), *d = store_.data(f_.d), *m = store_.data(f_.m);
     real *zb = store_.data(f_.zb), *level = store_.data(f_.level), *c = store_.data(f_.c), *P = store_.data(f_.P);
     real *V = store_.data(f_.V), *h = store_.data(f_.h);
+    const real* kind = store_.data(f_.kind);
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (is_wall(i)) continue;
+      if (kind[i] == wall_kind || kind[i] == mirror_kind) continue;  // fluid and buffer
       const std::size_t r = region_of(i);
       const Bed2D& bed = *regions_[r].bed;
       zb[i] = bed.is_flat() ? bed.elevation(0, 0) : bed.elevation(x[i], y[i]);
@@ -866,6 +921,11 @@ void RegionModel::compute_rates() {
 void RegionModel::initialise() {
   search_.request_resort();
   update_neighbours(0);
+  if (!segments_.empty()) {
+    derive_particle_state();
+    update_open_boundaries(0);
+    update_neighbours(0);
+  }
   compute_rates();
 }
 
@@ -879,6 +939,13 @@ void RegionModel::predict(real dt) {
     const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
     const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      if (kind[i] == buffer_kind) {  // the boundary state holds; it only moves
+        x0[i] = x[i];
+        y0[i] = y[i];
+        x[i] += half * u[i];
+        y[i] += half * v[i];
+        continue;
+      }
       if (kind[i] != fluid_kind) continue;
       x0[i] = x[i];
       y0[i] = y[i];
@@ -907,6 +974,11 @@ void RegionModel::correct(real dt) {
     const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
     const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      if (kind[i] == buffer_kind) {
+        x[i] = x0[i] + dt * u[i];
+        y[i] = y0[i] + dt * v[i];
+        continue;
+      }
       if (kind[i] != fluid_kind) continue;
       // Friction with the mid-step speed and depth; position Verlet drift (as in 1D).
       const real friction = g * n_manning[i] * n_manning[i] * std::hypot(u[i], v[i]) / std::pow(d[i], 4.0 / 3.0);
@@ -930,6 +1002,7 @@ void RegionModel::reflect_at_walls() {
       if (is_wall(i)) continue;
       const geometry::Domain& domain = *regions_[region_of(i)].domain;
       if (domain.contains({x[i], y[i]})) continue;
+      if (crossed_open_edge(region_of(i), {x[i], y[i]})) continue;  // leaves: becomes buffer
       const auto hit = domain.nearest_wall({x[i], y[i]});
       x[i] = 2 * hit.point[0] - x[i];
       y[i] = 2 * hit.point[1] - y[i];
@@ -948,6 +1021,7 @@ StageSpec RegionModel::stage(sim::StepPhase phase, const sim::StepContext& conte
   switch (phase) {
     case sim::StepPhase::neighbours:
       body = [this, ctx] {
+        update_open_boundaries(ctx->time);
         real umax = 0;
         const real *u = store_.data(f_.u), *v = store_.data(f_.v);
         for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, std::hypot(u[i], v[i]));
@@ -1059,18 +1133,16 @@ sim::ProbeColumns RegionModel::probe_columns() const {
   return {{"d", "level", "u", "v", "speed", "zb"}, {"m", "m", "m/s", "m/s", "m/s", "m"}};
 }
 
-std::vector<real> RegionModel::sample(const sim::ProbePoint& point) const {
-  // Normalised kernel sum (Shepard) over the fluid of the region at (x, y).
-  const std::size_t r = region_index(point.reach);
-  const real zb = regions_[r].bed->elevation(point.x, point.y);
-  std::vector<real> dry{0, zb, 0, 0, 0, zb};
-  if (store_.size() == 0) return dry;
+RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real py) const {
+  // Normalised kernel sums (Shepard) over the fluid of region r at (px, py).
+  FluidSample out;
+  if (store_.size() == 0) return out;
   const CellGrid& grid = search_.grid();
   std::int64_t cx, cy;
-  grid.cell_coordinates(point.x, point.y, cx, cy);
+  grid.cell_coordinates(px, py, cx, cy);
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *d = store_.data(f_.d), *level = store_.data(f_.level), *u = store_.data(f_.u), *v = store_.data(f_.v);
-  real weight = 0, wd = 0, wl = 0, wu = 0, wv = 0;
+  const real* kind = store_.data(f_.kind);
   for (std::int64_t oy = -1; oy <= 1; ++oy)
     for (std::int64_t ox = -1; ox <= 1; ++ox) {
       const std::uint64_t key = grid.key_of_cell(cx + ox, cy + oy);
@@ -1079,19 +1151,366 @@ std::vector<real> RegionModel::sample(const sim::ProbePoint& point) const {
       if (cell >= grid.cell_count()) continue;
       const IndexRange range = grid.cell(cell);
       for (ParticleIndex j = range.begin; j < range.end; ++j) {
-        if (is_wall(j) || region_of(j) != r) continue;
-        const real w = V[j] * Kernel::value(std::hypot(point.x - x[j], point.y - y[j]), 1 / h[j]);
-        weight += w;
-        wd += w * d[j];
-        wl += w * level[j];
-        wu += w * u[j];
-        wv += w * v[j];
+        if (kind[j] != fluid_kind || region_of(j) != r) continue;
+        const real w = V[j] * Kernel::value(std::hypot(px - x[j], py - y[j]), 1 / h[j]);
+        if (w > 0) out.h_max = std::max(out.h_max, h[j]);
+        out.weight += w;
+        out.d += w * d[j];
+        out.level += w * level[j];
+        out.u += w * u[j];
+        out.v += w * v[j];
       }
     }
+  if (out.weight > 0) {
+    out.d /= out.weight;
+    out.level /= out.weight;
+    out.u /= out.weight;
+    out.v /= out.weight;
+  }
+  return out;
+}
+
+std::vector<real> RegionModel::sample(const sim::ProbePoint& point) const {
+  const std::size_t r = region_index(point.reach);
+  const real zb = regions_[r].bed->elevation(point.x, point.y);
+  const FluidSample f = sample_fluid(r, point.x, point.y);
   // Below a third of a full neighbourhood the point counts as dry (beyond a shoreline).
-  if (weight < 0.3) return dry;
-  const real uu = wu / weight, vv = wv / weight;
-  return {wd / weight, wl / weight, uu, vv, std::hypot(uu, vv), zb};
+  if (f.weight < 0.3) return {0, zb, 0, 0, 0, zb};
+  return {f.d, f.level, f.u, f.v, std::hypot(f.u, f.v), zb};
+}
+
+// ---------------------------------------------------------------------------------------
+// Open boundaries (header).
+
+void RegionModel::place_open_boundary_walls(std::size_t r) {
+  const RegionSetup& setup = regions_[r];
+  const geometry::Outline& outer = setup.domain->outer();
+  const std::size_t edges = outer.edges().size();
+  const real dx = setup.spacing;
+  // Long enough for any buffer strip: two capped smoothing lengths and two spacings.
+  const real extension = 2 * h_cap_ + 2 * dx;
+  for (const OpenSegment& seg : segments_) {
+    if (seg.region != r) continue;
+    for (bool at_start : {true, false}) {
+      // The wall meeting the open edge at this vertex, continued straight beyond the vertex.
+      const geometry::Edge& wall = outer.edges()[at_start ? (seg.edge + edges - 1) % edges : (seg.edge + 1) % edges];
+      if (std::any_of(segments_.begin(), segments_.end(), [&](const OpenSegment& o) {
+            return o.region == r && o.edge == (at_start ? (seg.edge + edges - 1) % edges : (seg.edge + 1) % edges);
+          }))
+        continue;  // two open edges meet: no wall between them
+      const geometry::Point vertex = at_start ? seg.start
+                                              : geometry::Point{seg.start[0] + seg.length * seg.tangent[0],
+                                                                seg.start[1] + seg.length * seg.tangent[1]};
+      geometry::Point ahead = wall.tangent(at_start ? 1 : 0);
+      if (!at_start) ahead = {-ahead[0], -ahead[1]};
+      if (ahead[0] * seg.outward[0] + ahead[1] * seg.outward[1] < 0.1) continue;  // the wall folds back inside
+      // The wall's water side: towards the strip (along +tangent from the start, -tangent from the end).
+      geometry::Point water{-ahead[1], ahead[0]};
+      const real towards = (water[0] * seg.tangent[0] + water[1] * seg.tangent[1]) * (at_start ? 1 : -1);
+      if (towards < 0) water = {-water[0], -water[1]};
+      const auto count = static_cast<std::size_t>(std::ceil(extension / dx));
+      const std::size_t first = store_.append(count * static_cast<std::size_t>(setup.wall_layers));
+      std::size_t i = first;
+      for (std::size_t j = 0; j < count; ++j)
+        for (int layer = 0; layer < setup.wall_layers; ++layer, ++i) {
+          const real along = (static_cast<real>(j) + 0.5) * dx, out = (layer + 0.5) * dx;
+          const real px = vertex[0] + along * ahead[0] - out * water[0];
+          const real py = vertex[1] + along * ahead[1] - out * water[1];
+          store_.data(f_.x)[i] = px;
+          store_.data(f_.y)[i] = py;
+          store_.data(f_.V)[i] = dx * dx;
+          store_.data(f_.h)[i] = config_.h_factor * dx;
+          store_.data(f_.d)[i] = 0;
+          store_.data(f_.m)[i] = 0;
+          store_.data(f_.zb)[i] = setup.bed->elevation(px, py);
+          store_.data(f_.level)[i] = store_.data(f_.zb)[i];
+          store_.data(f_.kind)[i] = wall_kind;
+          store_.data(f_.region)[i] = static_cast<real>(r);
+          store_.data(f_.nx)[i] = water[0];
+          store_.data(f_.ny)[i] = water[1];
+          store_.data(f_.no_slip)[i] = !setup.walls.empty() && setup.walls[0].no_slip ? 1 : 0;
+          store_.data(f_.inv_lbar)[i] = 1;
+          store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+        }
+    }
+  }
+}
+
+int RegionModel::segment_at(std::size_t region, geometry::Point p, real& along, real& beyond) const noexcept {
+  int best = -1;
+  real best_beyond = std::numeric_limits<real>::infinity();
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    const OpenSegment& seg = segments_[k];
+    if (seg.region != region) continue;
+    const real qx = p[0] - seg.start[0], qy = p[1] - seg.start[1];
+    const real a = qx * seg.tangent[0] + qy * seg.tangent[1], b = qx * seg.outward[0] + qy * seg.outward[1];
+    // Half a column of slack past the ends: water leaving through a corner is still leaving.
+    const real slack = 0.5 * seg.column_width;
+    if (b > 0 && a >= -slack && a <= seg.length + slack && b < best_beyond) {
+      best = static_cast<int>(k);
+      best_beyond = b;
+      along = std::clamp(a, real(0), seg.length);
+      beyond = b;
+    }
+  }
+  return best;
+}
+
+bool RegionModel::crossed_open_edge(std::size_t region, geometry::Point p) const noexcept {
+  real along, beyond;
+  return segment_at(region, p, along, beyond) >= 0;
+}
+
+void RegionModel::set_segment_state(OpenSegment& seg, real time) const {
+  const RegionSetup& setup = regions_[seg.region];
+  const real g = config_.gravity;
+  const real h_nominal = config_.h_factor * setup.spacing;
+  const boundary::Section width = boundary::Section::unit_width();
+  std::vector<real> r_plus(seg.columns, 0), tangential(seg.columns, 0), interior_depth(seg.columns, 0);
+  std::vector<std::uint8_t> wet(seg.columns, 0);
+  real h_near = h_nominal;
+  for (std::size_t k = 0; k < seg.columns; ++k) {
+    // The water one smoothing length inside the column's middle (as in 1D: at the line the
+    // last particle to cross would feed the state straight back).
+    const real a = (static_cast<real>(k) + 0.5) * seg.column_width;
+    const real px = seg.start[0] + a * seg.tangent[0] - h_nominal * seg.outward[0];
+    const real py = seg.start[1] + a * seg.tangent[1] - h_nominal * seg.outward[1];
+    const FluidSample f = sample_fluid(seg.region, px, py);
+    wet[k] = f.weight > 0.3;
+    if (!wet[k]) continue;
+    h_near = std::max(h_near, f.h_max);
+    interior_depth[k] = f.d;
+    const real un = f.u * seg.outward[0] + f.v * seg.outward[1];
+    tangential[k] = f.u * seg.tangent[0] + f.v * seg.tangent[1];
+    r_plus[k] = un + boundary::riemann_function(width, f.d, g);
+  }
+  using K = boundary::Kind;
+  const K kind = seg.condition->kind;
+  if (kind == K::discharge) {
+    const real speed = boundary::segment_inflow_speed(
+        seg.condition->discharge(time), [&](std::size_t k) { return r_plus[k]; },
+        [&](std::size_t) { return seg.column_width; }, seg.columns, g,
+        [&](std::size_t k, real d) { seg.depth[k] = d; });
+    for (std::size_t k = 0; k < seg.columns; ++k) {
+      seg.normal_velocity[k] = -speed;
+      seg.tangential_velocity[k] = 0;
+    }
+  } else if (kind == K::supercritical_inflow) {
+    const real d = seg.condition->depth(time);
+    for (std::size_t k = 0; k < seg.columns; ++k) {
+      seg.depth[k] = d;
+      seg.normal_velocity[k] = d > 0 ? -seg.condition->discharge(time) / (d * seg.length) : 0;
+      seg.tangential_velocity[k] = 0;
+    }
+  } else {
+    for (std::size_t k = 0; k < seg.columns; ++k) {
+      const real a = (static_cast<real>(k) + 0.5) * seg.column_width;
+      const real zb = setup.bed->elevation(seg.start[0] + a * seg.tangent[0], seg.start[1] + a * seg.tangent[1]);
+      const boundary::State interior{interior_depth[k], r_plus[k] - boundary::riemann_function(width, interior_depth[k], g)};
+      boundary::State b{0, 0};
+      if (kind == K::free && seg.condition->relaxation_time > 0 && wet[k])
+        b = seg.per_width.absorbing_state(width, interior, time - seg.state_time, seg.r_minus_mean[k], g);
+      else if (kind == K::normal_depth && wet[k])
+        b = seg.per_width.normal_depth_state(width, interior, time - seg.state_time, seg.r_minus_mean[k], g);
+      else if (wet[k] || kind == K::stage)
+        b = seg.per_width.state(time, width, zb, interior, g);
+      seg.depth[k] = b.depth;
+      seg.normal_velocity[k] = b.normal_velocity;
+      seg.tangential_velocity[k] = b.normal_velocity > 0 ? tangential[k] : 0;  // inflow enters straight
+    }
+  }
+  seg.buffer_depth = std::min(2 * std::max(h_near, h_nominal) + setup.spacing, 2 * h_cap_ + 2 * setup.spacing);
+  seg.state_time = time;
+}
+
+void RegionModel::apply_segment_states() {
+  const std::size_t n = store_.size();
+  real *x = store_.data(f_.x), *y = store_.data(f_.y), *d = store_.data(f_.d);
+  real *u = store_.data(f_.u), *v = store_.data(f_.v);
+  const real* kind = store_.data(f_.kind);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (kind[i] != buffer_kind || store_.is_marked(i)) continue;
+    real along, beyond;
+    const int k = segment_at(region_of(i), {x[i], y[i]}, along, beyond);
+    if (k < 0) continue;
+    const OpenSegment& seg = segments_[static_cast<std::size_t>(k)];
+    const std::size_t c = std::min(static_cast<std::size_t>(along / seg.column_width), seg.columns - 1);
+    if (!(seg.depth[c] > 0)) {
+      store_.mark_for_removal(i);
+      continue;
+    }
+    d[i] = seg.depth[c];
+    u[i] = seg.normal_velocity[c] * seg.outward[0] + seg.tangential_velocity[c] * seg.tangent[0];
+    v[i] = seg.normal_velocity[c] * seg.outward[1] + seg.tangential_velocity[c] * seg.tangent[1];
+  }
+}
+
+void RegionModel::update_open_boundaries(real time) {
+  if (segments_.empty()) return;
+  for (OpenSegment& seg : segments_) set_segment_state(seg, time);
+  const std::size_t n = store_.size();
+  real *kind = store_.data(f_.kind), *x = store_.data(f_.x), *y = store_.data(f_.y);
+  const real* m = store_.data(f_.m);
+  // Per segment and column: its buffer particles (conveyors) or the outermost one's distance.
+  std::vector<std::vector<std::vector<std::pair<real, ParticleIndex>>>> columns(segments_.size());
+  std::vector<std::vector<real>> outermost(segments_.size());
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    columns[k].resize(segments_[k].columns);
+    outermost[k].assign(segments_[k].columns, -1);
+  }
+  auto nearest_segment = [&](std::size_t region, geometry::Point p, real& along) {
+    // For a buffer particle that crossed back inside: the segment whose line is nearest.
+    int best = -1;
+    real best_distance = std::numeric_limits<real>::infinity();
+    for (std::size_t k = 0; k < segments_.size(); ++k) {
+      const OpenSegment& seg = segments_[k];
+      if (seg.region != region) continue;
+      const real qx = p[0] - seg.start[0], qy = p[1] - seg.start[1];
+      const real b = std::abs(qx * seg.outward[0] + qy * seg.outward[1]);
+      if (b < best_distance) {
+        best_distance = b;
+        best = static_cast<int>(k);
+        along = std::clamp(qx * seg.tangent[0] + qy * seg.tangent[1], real(0), seg.length);
+      }
+    }
+    return best;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (store_.is_marked(i) || (kind[i] != fluid_kind && kind[i] != buffer_kind)) continue;
+    const std::size_t r = region_of(i);
+    real along = 0, beyond = 0;
+    int k = segment_at(r, {x[i], y[i]}, along, beyond);
+    if (kind[i] == fluid_kind) {
+      if (k < 0) continue;
+      kind[i] = buffer_kind;  // fluid that crossed an open edge leaves the region here
+      segments_[static_cast<std::size_t>(k)].outflow += m[i];
+    }
+    const bool inside = k < 0;
+    if (inside) {
+      k = nearest_segment(r, {x[i], y[i]}, along);
+      beyond = 0;
+      if (k < 0) continue;
+    }
+    OpenSegment& seg = segments_[static_cast<std::size_t>(k)];
+    const std::size_t c = std::min(static_cast<std::size_t>(along / seg.column_width), seg.columns - 1);
+    if (seg.condition->imposes_inflow()) {
+      columns[static_cast<std::size_t>(k)][c].emplace_back(inside ? -1 : beyond, static_cast<ParticleIndex>(i));
+      continue;
+    }
+    if (inside) {
+      kind[i] = fluid_kind;
+      seg.inflow += m[i];
+    } else if (beyond > seg.buffer_depth) {
+      store_.mark_for_removal(i);
+    } else {
+      outermost[static_cast<std::size_t>(k)][c] = std::max(outermost[static_cast<std::size_t>(k)][c], beyond);
+    }
+  }
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    OpenSegment& seg = segments_[k];
+    const RegionSetup& setup = regions_[seg.region];
+    const real dx = setup.spacing, w = seg.column_width;
+    const bool conveyor = seg.condition->imposes_inflow();
+    const real elapsed = time - seg.last_time;
+    seg.last_time = time;
+    for (std::size_t c = 0; c < seg.columns; ++c) {
+      const real d = seg.depth[c], inward_speed = -seg.normal_velocity[c];
+      std::vector<real> place;  // distances beyond the edge of new particles (or re-laid ones)
+      std::vector<std::pair<real, ParticleIndex>>& column = columns[k][c];
+      std::size_t entered = 0;
+      real spacing = dx, volume = d * w * dx;
+      if (conveyor) {
+        // As in 1D: fixed particle volume, phase advanced by the column's inflow volume.
+        if (!(seg.volume[c] > 0)) seg.volume[c] = std::max(d, real(1e-12)) * w * dx;
+        volume = seg.volume[c];
+        seg.phase[c] += seg.last_flux[c] * elapsed / volume;
+        std::sort(column.begin(), column.end());
+        for (; entered < column.size() && (seg.phase[c] >= 1 || column[entered].first < 0); ++entered) {
+          const ParticleIndex i = column[entered].second;
+          kind[i] = fluid_kind;
+          seg.inflow += m[i];
+          if (column[entered].first >= 0) {  // kinematics left it a hair short of the line
+            const real a = (static_cast<real>(c) + 0.5) * w, inside = 1e-6 * dx;
+            x[i] = seg.start[0] + a * seg.tangent[0] - inside * seg.outward[0];
+            y[i] = seg.start[1] + a * seg.tangent[1] - inside * seg.outward[1];
+          }
+          seg.phase[c] = std::max(seg.phase[c] - 1, real(0));
+        }
+        seg.phase[c] = std::min(seg.phase[c], real(1));
+        const bool flowing = d > 0 && inward_speed > 0;
+        seg.last_flux[c] = flowing ? inward_speed * d * w : 0;
+        std::size_t wanted = 0;
+        if (flowing) {
+          spacing = volume / (d * w);
+          wanted = static_cast<std::size_t>(std::ceil(seg.buffer_depth / spacing)) + 1;
+        }
+        const std::size_t kept = column.size() - entered;
+        for (std::size_t j = wanted; j < kept; ++j) store_.mark_for_removal(column[entered + j].second);
+        for (std::size_t j = 0; j < std::min(wanted, kept); ++j) {
+          const ParticleIndex i = column[entered + j].second;
+          const real a = (static_cast<real>(c) + 0.5) * w, b = (static_cast<real>(j) + 1 - seg.phase[c]) * spacing;
+          x[i] = seg.start[0] + a * seg.tangent[0] + b * seg.outward[0];
+          y[i] = seg.start[1] + a * seg.tangent[1] + b * seg.outward[1];
+        }
+        for (std::size_t j = kept; j < wanted; ++j) place.push_back((static_cast<real>(j) + 1 - seg.phase[c]) * spacing);
+      } else {
+        const real out = outermost[k][c];
+        if (d > 0 && (out < 0 || inward_speed > 0))
+          for (real b = out < 0 ? 0.5 * dx : out + dx; b <= seg.buffer_depth; b += dx) place.push_back(b);
+      }
+      if (place.empty()) continue;
+      const std::size_t first = store_.append(place.size());
+      kind = store_.data(f_.kind);
+      x = store_.data(f_.x);
+      y = store_.data(f_.y);
+      m = store_.data(f_.m);
+      for (std::size_t j = 0; j < place.size(); ++j) {
+        const std::size_t i = first + j;
+        const real a = (static_cast<real>(c) + 0.5) * w;
+        x[i] = seg.start[0] + a * seg.tangent[0] + place[j] * seg.outward[0];
+        y[i] = seg.start[1] + a * seg.tangent[1] + place[j] * seg.outward[1];
+        store_.data(f_.m)[i] = volume;
+        store_.data(f_.d)[i] = d;
+        store_.data(f_.V)[i] = volume / d;
+        store_.data(f_.h)[i] = std::min(config_.h_factor * std::sqrt(volume / d), h_cap_);
+        kind[i] = buffer_kind;
+        store_.data(f_.region)[i] = static_cast<real>(seg.region);
+        store_.data(f_.manning)[i] = setup.manning;
+        store_.data(f_.inv_lbar)[i] = 1;
+        store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+      }
+    }
+  }
+  apply_segment_states();
+  fluid_count_ = 0;
+  kind = store_.data(f_.kind);
+  for (std::size_t i = 0; i < store_.size(); ++i) fluid_count_ += kind[i] == fluid_kind && !store_.is_marked(i);
+}
+
+sim::BoundaryTotals RegionModel::boundary_totals() const {
+  sim::BoundaryTotals totals;
+  for (const OpenSegment& seg : segments_) {
+    totals.inflow += seg.inflow;
+    totals.outflow += seg.outflow;
+  }
+  return totals;
+}
+
+std::vector<sim::BoundarySample> RegionModel::boundary_samples() const {
+  std::vector<sim::BoundarySample> samples;
+  for (const OpenSegment& seg : segments_) {
+    real q = 0, depth = 0, level = 0;
+    for (std::size_t c = 0; c < seg.columns; ++c) {
+      q -= seg.normal_velocity[c] * seg.depth[c] * seg.column_width;
+      depth += seg.depth[c] / static_cast<real>(seg.columns);
+      const real a = (static_cast<real>(c) + 0.5) * seg.column_width;
+      level += (seg.depth[c] + regions_[seg.region].bed->elevation(seg.start[0] + a * seg.tangent[0],
+                                                                     seg.start[1] + a * seg.tangent[1])) /
+               static_cast<real>(seg.columns);
+    }
+    samples.push_back({seg.condition->name, depth, level, q, seg.inflow, seg.outflow});
+  }
+  return samples;
 }
 
 }  // namespace sphswe::swe2d

@@ -55,6 +55,10 @@ State with_stage(const Section& section, real depth, real r_plus, real g);
 /// the rating rises, so the root is unique); if even critical flow cannot deliver the rating,
 /// the boundary chokes at critical depth. `rating` must be non-decreasing in d.
 State outflow_with_rating(const Section& section, const std::function<real(real)>& rating, real r_plus, real g);
+/// Both invariants given (R+ from the interior, R- from outside): w(d) = (R+ - R-) / 2,
+/// u_n = (R+ + R-) / 2. With R- held at the undisturbed state's value an outgoing wave leaves
+/// without reflection (an absorbing, "Riemann" boundary).
+State from_invariants(const Section& section, real r_plus, real r_minus, real g);
 /// 2D subcritical inflow of Q over a segment sampled at points k with lengths width_k and
 /// invariants R+_k: one inflow speed U (u_n = -U) for the whole segment, so the discharge is
 /// spread by depth (q_k = U d_k), with d_k from w(d_k) = R+_k + U; returns U and fills depths.

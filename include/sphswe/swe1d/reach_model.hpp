@@ -58,6 +58,7 @@
 // the global chainage sg = offset(reach) + s, with gaps between reaches wider than any
 // kernel support so particles of different reaches never meet.
 #include <array>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -155,6 +156,7 @@ class ReachModel final : public sim::Model {
     // volume m0 at spacing m0 / A_b, at (k + 1 - phase) spacings beyond the end; the phase
     // advances by Q dt / m0, so exactly one particle enters per m0 of inflow.
     real conveyor_volume = 0, phase = 0.5, last_time = 0, last_flux = 0;
+    real r_minus_mean = -std::numeric_limits<real>::infinity(), state_time = 0;  ///< absorbing free outflow
   };
   /// Boundary states, conversions between water and buffer, removal and creation (header).
   void update_open_boundaries(real time);

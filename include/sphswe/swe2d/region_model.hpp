@@ -50,14 +50,29 @@
 // A particle that still crosses a wall in a step is reflected back with its normal velocity
 // reversed, so no volume leaves a closed region.
 //
-// Storage: one ParticleStore ("particles2d") for the fluid, dummy and mirror particles of every
-// region; `kind` (0 fluid, 1 dummy, 2 mirror ghost) tells them apart and pairs of different
-// regions are masked out.
+// Open boundaries (boundary/boundary_condition.hpp) on straight edges of a region's outline:
+// the edge is divided into columns about a spacing wide; beyond it a buffer strip at least a
+// kernel support deep (2 max h + one spacing) holds buffer particles carrying the boundary
+// state of their column (depth and normal velocity from the imposed datum and the outgoing
+// characteristic of the water one smoothing length inside the column; tangential velocity
+// from that water for outflows, zero for inflows). A discharge is spread over the columns by
+// one inflow speed for the whole edge (q = U d, characteristic.hpp). Each column of an inflow
+// is a conveyor as in 1D (fixed particle volume, phase advanced by the column's inflow
+// volume), so exactly one particle enters per particle volume of inflow. Fluid that crosses an
+// open edge becomes buffer (outflow += its volume), buffer beyond the strip is removed, buffer
+// that crosses in becomes fluid (inflow += its volume): the ledger is counted at the line.
+// The walls next to an open edge continue beyond it with dummy particles along the buffer
+// strip, so the buffer is walled like the water. Open edges need dummy walls on their outline.
+//
+// Storage: one ParticleStore ("particles2d") for the fluid, dummy, mirror and buffer particles
+// of every region; `kind` (0 fluid, 1 dummy, 2 mirror ghost, 3 buffer) tells them apart and
+// pairs of different regions are masked out.
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "sphswe/boundary/boundary_condition.hpp"
 #include "sphswe/geometry/domain.hpp"
 #include "sphswe/neighbour/neighbour_search.hpp"
 #include "sphswe/sim/model.hpp"
@@ -86,6 +101,12 @@ struct WallSetup {
   bool no_slip = false;  ///< free slip by default (the seed: no slip separates at a bend's inner wall)
 };
 
+/// An open boundary on a straight edge of the region's outline.
+struct OpenEdgeSetup {
+  std::size_t edge = 0;  ///< outline edge k (vertex k to vertex k + 1)
+  boundary::BoundaryCondition condition;
+};
+
 struct RegionSetup {
   std::string name;
   std::shared_ptr<const geometry::Domain> domain;
@@ -96,6 +117,7 @@ struct RegionSetup {
   std::vector<InitialWater2D> initial;  ///< later entries win where they overlap
   std::vector<WallSetup> walls;         ///< per wall: 0 the outer outline, 1 + k island k (missing: defaults)
   int wall_layers = 3;                  ///< dummy layers, each spacing thick
+  std::vector<OpenEdgeSetup> open_edges;  ///< open boundaries (the other edges are walls)
 };
 
 struct Solver2DConfig : sim::SchemeConfig {
@@ -120,7 +142,8 @@ class RegionModel final : public sim::Model {
   void check_health(real time) const override;
   void refresh_output_fields() override;
   real stored_volume() const override;
-  sim::BoundaryTotals boundary_totals() const override { return {}; }
+  sim::BoundaryTotals boundary_totals() const override;
+  std::vector<sim::BoundarySample> boundary_samples() const override;
   sim::ProbeColumns probe_columns() const override;
   std::vector<real> sample(const sim::ProbePoint& point) const override;
 
@@ -164,6 +187,33 @@ class RegionModel final : public sim::Model {
   void predict(real dt);
   void correct(real dt);
   void reflect_at_walls();
+  /// An open edge: geometry, columns, the boundary state per column, conveyors, totals.
+  struct OpenSegment {
+    std::size_t region = 0, edge = 0;
+    const boundary::BoundaryCondition* condition = nullptr;
+    boundary::BoundaryCondition per_width;  ///< the condition per unit width (a rating's Q / length)
+    geometry::Point start{}, tangent{}, outward{};  ///< outward: unit normal out of the water
+    real length = 0, column_width = 0, buffer_depth = 0;
+    std::size_t columns = 0;
+    std::vector<real> depth, normal_velocity, tangential_velocity;  ///< per column (u_n outward)
+    std::vector<real> volume, phase, last_flux;                     ///< per column: conveyor
+    std::vector<real> r_minus_mean;  ///< per column: absorbing free outflow's mean incoming invariant
+    real state_time = 0;             ///< time of the last boundary state
+    real last_time = 0, inflow = 0, outflow = 0;
+  };
+  void place_open_boundary_walls(std::size_t r);
+  void update_open_boundaries(real time);
+  void set_segment_state(OpenSegment& segment, real time) const;
+  void apply_segment_states();
+  /// The open segment whose buffer strip holds p (beyond the edge, within its length), or -1;
+  /// `along` and `beyond` are p's coordinates along the edge and out of the water.
+  int segment_at(std::size_t region, geometry::Point p, real& along, real& beyond) const noexcept;
+  bool crossed_open_edge(std::size_t region, geometry::Point p) const noexcept;
+  /// Shepard sums over the fluid of region r at p: depth, velocity, weight, largest h.
+  struct FluidSample {
+    real d = 0, u = 0, v = 0, level = 0, weight = 0, h_max = 0;
+  };
+  FluidSample sample_fluid(std::size_t r, real px, real py) const;
   std::size_t region_of(std::size_t i) const noexcept { return static_cast<std::size_t>(store_.data(f_.region)[i]); }
   bool is_wall(std::size_t i) const noexcept { return store_.data(f_.kind)[i] != 0; }
 
@@ -179,6 +229,7 @@ class RegionModel final : public sim::Model {
   std::vector<bool> region_has_mirror_;
   bool has_mirror_ = false;
   std::size_t fluid_count_ = 0, split_count_ = 0;
+  std::vector<OpenSegment> segments_;
 };
 
 }  // namespace sphswe::swe2d
