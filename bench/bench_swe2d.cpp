@@ -3,6 +3,14 @@
 //    a dam-break wave, N = 1e4 .. 1e6, SIMD and scalar pair bodies (the same templates),
 //    one thread. Counters: pair interactions/s (pairs inside the kernel support; candidates
 //    outside it are work too but not counted), particles/s, ns/particle.
+//  * BM_rates_2d_shuffled: the same passes with the particle memory order shuffled as far as
+//    the traversal allows. The pair passes read a cell's candidates as contiguous index ranges
+//    of the Morton-sorted order (CellGrid::neighbour_ranges), so a store shuffled across cells
+//    has no valid neighbour lists without a per-candidate indirection the engine never uses
+//    (bench_neighbour's BM_traverse_shuffled measures that indirection for a kernel sum). The
+//    closest honest thing: the store is permuted at random within every cell (apply_permutation),
+//    which keeps every cell's range, so the grid stays valid, but scatters each particle's
+//    candidates inside their cells (within-cell order is what the sort leaves to chance).
 //  * BM_step_2d: a whole step (neighbour update, predictor, rates, corrector, rates) for
 //    N = 1e4 .. 1e6 on 1 and 2 threads. Counter: particle-steps/s.
 // The label names the xsimd architecture.
@@ -10,8 +18,11 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numeric>
+#include <random>
 
 #include "bench_support.hpp"
 #include "sphswe/swe2d/region_model.hpp"
@@ -39,15 +50,31 @@ std::unique_ptr<swe2d::RegionModel> make_basin(std::size_t particles, bool simd)
   return std::make_unique<swe2d::RegionModel>(std::vector<swe2d::RegionSetup>{setup}, config);
 }
 
-}  // namespace
+/// Permutes the store at random inside every cell of the current grid (fixed seed): the cell
+/// ranges, hence the neighbour lists, stay valid.
+void shuffle_within_cells(swe2d::RegionModel& model) {
+  const CellGrid& grid = model.neighbour_search().grid();
+  std::vector<ParticleIndex> new_to_old(model.store().size());
+  std::iota(new_to_old.begin(), new_to_old.end(), ParticleIndex{0});
+  std::mt19937_64 random(12345);
+  for (std::size_t c = 0; c < grid.cell_count(); ++c) {
+    const IndexRange own = grid.cell(c);
+    std::shuffle(new_to_old.begin() + own.begin, new_to_old.begin() + own.end, random);
+  }
+  model.store().apply_permutation(new_to_old);
+}
 
-static void BM_rates_2d(benchmark::State& state) {
+void rates_2d(benchmark::State& state, bool shuffled) {
   const auto particles = static_cast<std::size_t>(state.range(0));
   const bool simd = state.range(1) != 0;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
   auto model = make_basin(particles, simd);
   model->initialise();
   for (int k = 0; k < 3; ++k) model->step(model->stable_dt(0.8));
+  if (shuffled) {
+    shuffle_within_cells(*model);
+    model->compute_rates();  // the rates of the shuffled state (no neighbour update: no re-sort)
+  }
   const std::size_t pairs = model->count_pairs();
   std::size_t passes = 0;
   for (auto _ : state) {
@@ -60,9 +87,21 @@ static void BM_rates_2d(benchmark::State& state) {
   state.counters["ns/particle"] = benchmark::Counter(fluid * static_cast<double>(passes) * 1e-9,
                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["pairs/particle"] = static_cast<double>(pairs) / fluid;
-  bench::add_arch_label(state, simd ? " SIMD pair bodies" : " scalar pair bodies");
+  const std::string note = std::string(simd ? " SIMD pair bodies" : " scalar pair bodies") +
+                           (shuffled ? ", shuffled within cells" : ", sorted");
+  bench::add_arch_label(state, note.c_str());
 }
+
+}  // namespace
+
+static void BM_rates_2d(benchmark::State& state) { rates_2d(state, false); }
+static void BM_rates_2d_shuffled(benchmark::State& state) { rates_2d(state, true); }
 BENCHMARK(BM_rates_2d)
+    ->ArgsProduct({{10000, 100000, 1000000}, {1, 0}})
+    ->ArgNames({"particles", "simd"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_rates_2d_shuffled)
     ->ArgsProduct({{10000, 100000, 1000000}, {1, 0}})
     ->ArgNames({"particles", "simd"})
     ->Unit(benchmark::kMillisecond)

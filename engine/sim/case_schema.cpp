@@ -104,9 +104,9 @@ TableSpec build_schema() {
   island.keys = {string_key("name", "island name ([[region.arc]] refers to it)"),
                  pair_list_key("outline", "m", "closed outline (x, y) of the island (straight edges; arcs by [[region.arc]])"),
                  string_key("slip", "wall condition around the island", "free").one_of({"free", "no_slip"}),
-                 string_key("wall", "wall particles around the island: dummy (Adami et al. 2012) or mirror (ghost images)",
-                            "dummy")
-                     .one_of({"dummy", "mirror"})};
+                 string_key("wall", "wall particles around the island: dummy (Adami et al. 2012), mirror (ghost "
+                                    "images) or repellent (Monaghan & Kos 1999; free slip only)", "dummy")
+                     .one_of({"dummy", "mirror", "repellent"})};
 
   TableSpec bed_feature_2d{.name = "bed_feature", .description = "an analytic addition to the region's bed elevation"};
   bed_feature_2d.keys = {
@@ -139,8 +139,9 @@ TableSpec build_schema() {
           .one_of({"uniform", "equal_mass"}),
       real_key("manning", "s/m^(1/3)", "Manning roughness n", 0.0).at_least(0),
       string_key("slip", "wall condition on the outline", "free").one_of({"free", "no_slip"}),
-      string_key("wall", "wall particles on the outline: dummy (Adami et al. 2012) or mirror (ghost images)", "dummy")
-          .one_of({"dummy", "mirror"}),
+      string_key("wall", "wall particles on the outline: dummy (Adami et al. 2012), mirror (ghost images) or "
+                         "repellent (Monaghan & Kos 1999; free slip only)", "dummy")
+          .one_of({"dummy", "mirror", "repellent"}),
       integer_key("wall_layers", "1", "layers of dummy wall particles (each one spacing thick)", 3).range(1, 8),
       real_key("bed_elevation", "m", "bed: elevation of the base plane at (0, 0)", 0.0),
       real_list_key("bed_slope", "1", "bed: slope (dz/dx, dz/dy) of the base plane", {0.0, 0.0}),

@@ -174,8 +174,12 @@ std::unique_ptr<swe2d::RegionModel> build_region_model(const io::Params& root) {
     auto wall_setup = [](const io::Params& t) {
       swe2d::WallSetup w;
       const std::string& kind = t.string("wall");
-      w.kind = kind == "mirror" ? swe2d::WallKind::mirror : swe2d::WallKind::dummy;
+      w.kind = kind == "mirror" ? swe2d::WallKind::mirror : kind == "repellent" ? swe2d::WallKind::repellent
+                                                                                 : swe2d::WallKind::dummy;
       w.no_slip = t.string("slip") == "no_slip";
+      // The repellent force is radial from points on the wall: it has no tangential part to hold.
+      if (w.no_slip && w.kind == swe2d::WallKind::repellent)
+        t.fail("slip", "repellent walls are free slip only (no_slip needs wall = \"dummy\" or \"mirror\")");
       return w;
     };
     setup.walls.push_back(wall_setup(table));

@@ -19,7 +19,10 @@ namespace sphswe::swe2d {
 namespace {
 
 using Kernel = WendlandC2<2>;
-constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2;
+constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2, repellent_kind = 3;
+// Repellent walls: boundary particles per fluid spacing along the wall, and the force's range
+// (2 h_w) in fluid spacings: the initial lattice keeps half a spacing clear of every wall.
+constexpr real repellent_per_spacing = 8, repellent_range = 0.5;
 
 FieldRegistry make_registry() {
   FieldRegistry r;
@@ -46,7 +49,7 @@ FieldRegistry make_registry() {
   hot("gy", "1", "water-surface slope d(level)/dy (renormalised)");
   hot("one_sided", "1", "how one-sided the neighbourhood is: 0 inside the water, 1 at an edge");
   hot("shore", "1", "1 at an edge held by a rising bed, 0 inside or at an open front", 0, true);
-  hot("kind", "1", "0 fluid, 1 dummy wall particle", 1, true);
+  hot("kind", "1", "0 fluid, 1 dummy wall particle, 2 mirror ghost, 3 repellent wall particle", 1, true);
   hot("region", "1", "index of the region (order of [[region]] in the case file)", -1, true);
   cold("m", "m^3", "water volume carried by the particle (constant; dummy: spacing^2 d)", 0, true);
   cold("Mxx", "1", "inverse renormalisation matrix, xx", 1);
@@ -70,6 +73,7 @@ FieldRegistry make_registry() {
   cold("image", "1", "mirror ghosts: 0 reflection in a line (edges, arcs' tangents), 1 point symmetry (corners)");
   cold("qx", "m", "mirror ghosts: midpoint of parent and image (on the mirror line, or the corner)");
   cold("qy", "m", "mirror ghosts: see qx");
+  cold("wall_a", "m/s^2", "|acceleration| from repellent walls");
   return r;
 }
 
@@ -249,6 +253,7 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   f_.image = reg.require("image");
   f_.qx = reg.require("qx");
   f_.qy = reg.require("qy");
+  f_.wall_a = reg.require("wall_a");
 
   if (regions_.empty()) throw InputError("2D model: no region");
   for (std::size_t r = 0; r < regions_.size(); ++r) {
@@ -261,6 +266,12 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
     region_has_mirror_.push_back(std::find(mirror_walls_.back().begin(), mirror_walls_.back().end(), true) !=
                                  mirror_walls_.back().end());
     has_mirror_ = has_mirror_ || region_has_mirror_.back();
+    for (const WallSetup& w : regions_[r].walls) {
+      if (w.kind != WallKind::repellent) continue;
+      has_repellent_ = true;
+      // The wall force is normal to a straight wall by symmetry: it has no tangential part.
+      if (w.no_slip) throw InputError("region '" + regions_[r].name + "': repellent walls are free slip only (slip = \"no_slip\" needs wall = \"dummy\" or \"mirror\")");
+    }
   }
   for (std::size_t r = 0; r < regions_.size(); ++r) place_particles(r);
 
@@ -380,6 +391,51 @@ void RegionModel::place_particles(std::size_t r) {
     store_.data(f_.nx)[i] = w.normal[0];
     store_.data(f_.ny)[i] = w.normal[1];
     store_.data(f_.no_slip)[i] = w.wall < setup.walls.size() && setup.walls[w.wall].no_slip ? 1 : 0;
+    store_.data(f_.inv_lbar)[i] = 1;
+    store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+  }
+  // Repellent particles: one line on every repellent wall, the midpoints of equal parts about
+  // db = dx / repellent_per_spacing long of each edge (a midpoint rule for the line integrals
+  // of pass_repellent_walls; corners need nothing more: the void beyond two edges is bounded
+  // by them). V holds the part's length, (nx, ny) the normal into the water. Their region is
+  // -(r + 2), so every SPH pair loop (which pairs only equal regions) leaves them out.
+  // The barrier's scale c^2 is fixed, from the region's deepest initial water: a force that
+  // depends on position only is conservative.
+  real d_deepest = 0;
+  for (const Seed& seed : seeds) d_deepest = std::max(d_deepest, seed.d);
+  const real c_barrier = std::sqrt(config_.gravity * d_deepest);
+  struct LinePoint {
+    geometry::Point p, normal;
+    real length;
+  };
+  std::vector<LinePoint> line;
+  for (std::size_t w = 0; w <= domain.islands().size(); ++w) {
+    if (kind_of_wall(w) != WallKind::repellent) continue;
+    const geometry::Outline& outline = w == 0 ? domain.outer() : domain.islands()[w - 1];
+    // Water side = side x the left normal of the edge direction (as geometry::Domain).
+    const real side = (outline.signed_area() > 0 ? 1 : -1) * (w == 0 ? 1 : -1);
+    for (const geometry::Edge& e : outline.edges()) {
+      const auto parts = std::max<long>(1, std::lround(e.length() * repellent_per_spacing / dx));
+      for (long k = 0; k < parts; ++k) {
+        const real t = (static_cast<real>(k) + real(0.5)) / static_cast<real>(parts);
+        const geometry::Point tangent = e.tangent(t);
+        line.push_back({e.at(t), {-side * tangent[1], side * tangent[0]}, e.length() / static_cast<real>(parts)});
+      }
+    }
+  }
+  const std::size_t first_line = store_.append(line.size());
+  for (std::size_t k = 0; k < line.size(); ++k) {
+    const std::size_t i = first_line + k;
+    store_.data(f_.x)[i] = line[k].p[0];
+    store_.data(f_.y)[i] = line[k].p[1];
+    store_.data(f_.V)[i] = line[k].length;
+    store_.data(f_.h)[i] = 0.5 * repellent_range * dx;  // h_w: the barrier reaches 2 h_w
+    store_.data(f_.d)[i] = 0;
+    store_.data(f_.c)[i] = c_barrier;
+    store_.data(f_.kind)[i] = repellent_kind;
+    store_.data(f_.region)[i] = -static_cast<real>(r) - 2;
+    store_.data(f_.nx)[i] = line[k].normal[0];
+    store_.data(f_.ny)[i] = line[k].normal[1];
     store_.data(f_.inv_lbar)[i] = 1;
     store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
   }
@@ -540,6 +596,65 @@ void RegionModel::refresh_mirror_ghosts(bool derived) {
   }
 }
 
+void RegionModel::pass_repellent_walls() {
+  // Two forces from each boundary particle b (db long, normal n_b into the water) on fluid a:
+  //  * the missing pressure (Monaghan & Kos 1999: the boundary force stands for the pressure of
+  //    the particles the wall lacks). The regulariser 2 phi_a P_a / d_a of pass_rates, summed
+  //    over a kernel support cut by the wall, pushes a into the void with (2 phi P / d) lbar^-1
+  //    times the void's integral of grad W, which is -n times the line integral of W along the
+  //    wall (divergence theorem); the midpoint rule over the line gives
+  //      phi_a g d_a lbar_a^-1 sum_b db W(r_ab, h_a) n_b,
+  //    which is zero at rest (phi = 0) and cancels that push in moving water at any distance.
+  //  * a barrier against close approach (Monaghan & Kajtar 2009, eq. 3.1, with Monaghan & Kos's
+  //    scale c^2): c_b^2 h_w db r_ab W(r_ab, h_w) / r_ab^2 within 2 h_w = half a spacing, so
+  //    zero on the initial lattice; c_b is fixed (the region's deepest water), so it conserves
+  //    energy.
+  // Serial scatter over the (few) boundary particles' cells: no races.
+  const real *x = store_.data(f_.x), *y = store_.data(f_.y), *kind = store_.data(f_.kind);
+  const real *region = store_.data(f_.region), *V = store_.data(f_.V), *h = store_.data(f_.h), *c = store_.data(f_.c);
+  const real *nx = store_.data(f_.nx), *ny = store_.data(f_.ny), *phi = store_.data(f_.phi), *d = store_.data(f_.d);
+  const real* inv_lbar = store_.data(f_.inv_lbar);
+  real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *wall_a = store_.data(f_.wall_a);
+  const real g = config_.gravity;
+  const std::size_t n = store_.size();
+  std::vector<real> barrier_x(n, 0), barrier_y(n, 0);
+  std::vector<std::uint8_t> seen(n, 0);
+  std::vector<ParticleIndex> touched;
+  std::fill(wall_a, wall_a + n, real(0));
+  const CellGrid& grid = search_.grid();
+  for (std::size_t cell = 0; cell < grid.cell_count(); ++cell) {
+    const IndexRange own = grid.cell(cell);
+    for (ParticleIndex b = own.begin; b < own.end; ++b) {
+      if (kind[b] != repellent_kind) continue;
+      const real fluid_region = -region[b] - 2, h_w = h[b], reach2 = 4 * h_w * h_w;
+      for (const IndexRange& range : grid.neighbour_ranges(cell))
+        for (ParticleIndex a = range.begin; a < range.end; ++a) {
+          if (kind[a] != fluid_kind || region[a] != fluid_region) continue;
+          const real rx = x[a] - x[b], ry = y[a] - y[b], r2 = rx * rx + ry * ry;
+          if (!(r2 < 4 * h[a] * h[a])) continue;
+          const real r = std::sqrt(r2);
+          const real pressure = phi[a] * g * d[a] * inv_lbar[a] * V[b] * Kernel::value(r, 1 / h[a]);
+          dudt[a] += pressure * nx[b];
+          dvdt[a] += pressure * ny[b];
+          if (!(r2 < reach2)) continue;
+          // A particle on a boundary particle (r -> 0) is caught by the reflection, not here.
+          const real f = c[b] * c[b] * h_w * V[b] * Kernel::value(r, 1 / h_w) / std::max(r2, real(1e-4) * h_w * h_w);
+          if (!seen[a]) {
+            seen[a] = 1;
+            touched.push_back(a);
+          }
+          barrier_x[a] += f * rx;
+          barrier_y[a] += f * ry;
+        }
+    }
+  }
+  for (ParticleIndex a : touched) {
+    dudt[a] += barrier_x[a];
+    dvdt[a] += barrier_y[a];
+    wall_a[a] = std::hypot(barrier_x[a], barrier_y[a]);
+  }
+}
+
 void RegionModel::update_neighbours(real lookahead) {
   // The smoothing lengths the particles want (before the grid's clamp) size the grid, with
   // either depth method (as in 1D: cells sized from the clamped h shrink with the clamp).
@@ -553,7 +668,7 @@ void RegionModel::update_neighbours(real lookahead) {
     if (kind[i] == fluid_kind) {
       wanted = std::max(wanted, std::max(config_.h_factor * std::sqrt(m[i] / d[i]), h_floor_[region_of(i)]));
       h_fluid = std::max(h_fluid, h[i]);
-    } else if (kind[i] == wall_kind) {
+    } else if (kind[i] == wall_kind || kind[i] == repellent_kind) {
       wanted = std::max(wanted, h[i]);
     }
   }
@@ -730,9 +845,10 @@ void RegionModel::pass_kernel_moments() {
         const real open = std::clamp((level[i] - setup.bed->elevation(ahead_x, ahead_y)) / d_i, real(0), real(1));
         departure = std::max(departure, edge_side * void_fraction * open);
         regulariser = 1 - edge_side * (1 - open);
-      } else {
+      } else if (const std::size_t w = setup.domain->nearest_wall({x[i], y[i]}).wall;
+                 !(w < setup.walls.size() && setup.walls[w].kind == WallKind::repellent)) {
         regulariser = 1 - edge_side * void_fraction;
-      }
+      }  // else a repellent wall: its force stands for the void's missing pressure (pass_repellent_walls)
     }
     // Water alone on a slope takes its own (bed) slope, as a shore does.
     regulariser = std::min(regulariser, 1 - alone);
@@ -848,6 +964,7 @@ void RegionModel::compute_pair_passes() {
   if (has_mirror_) refresh_mirror_ghosts(true);
   if (config_.simd) pass_rates<real_batch>();
   else pass_rates<real>();
+  if (has_repellent_) pass_repellent_walls();
 }
 
 void RegionModel::compute_rates() {
@@ -984,6 +1101,7 @@ real RegionModel::stable_dt(real cfl) const {
   const std::size_t n = store_.size();
   const real *h = store_.data(f_.h), *u = store_.data(f_.u), *v = store_.data(f_.v), *c = store_.data(f_.c);
   const real *d = store_.data(f_.d), *dddt = store_.data(f_.dddt), *kind = store_.data(f_.kind);
+  const real* wall_a = store_.data(f_.wall_a);
   return tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, n, 4096), std::numeric_limits<real>::infinity(),
       [&](const tbb::blocked_range<std::size_t>& range, real dt) {
@@ -992,6 +1110,8 @@ real RegionModel::stable_dt(real cfl) const {
           dt = std::min(dt, cfl * h[i] / (std::hypot(u[i], v[i]) + c[i] + 1e-300));
           // Positivity (Chang, Chang & Garcia 2021): depth may shrink by at most half in a step.
           if (dddt[i] < 0) dt = std::min(dt, 0.5 * d[i] / -dddt[i]);
+          // Repellent walls are stiff: the force condition dt <= 0.25 sqrt(h / |a|) (Monaghan 1992).
+          if (wall_a[i] > 0) dt = std::min(dt, 0.25 * std::sqrt(h[i] / wall_a[i]));
         }
         return dt;
       },

@@ -134,7 +134,7 @@ TEST_CASE("SIMD and scalar pair passes give the same rates") {
 }
 
 TEST_CASE("a lake at rest over a Gaussian bump and a step stays exactly at rest, with each kind of wall") {
-  for (WallKind kind : {WallKind::dummy, WallKind::mirror}) {
+  for (WallKind kind : {WallKind::dummy, WallKind::mirror, WallKind::repellent}) {
     RegionSetup setup = box_setup(12, 12, 0.4,
                                   {{BedFeature2D::Kind::gaussian, {6, 6}, 0.3, 1.0},
                                    {BedFeature2D::Kind::step, {8, 0}, 0.2, 1.0, {1, 0}}});
@@ -154,7 +154,7 @@ TEST_CASE("a lake at rest over a Gaussian bump and a step stays exactly at rest,
 }
 
 TEST_CASE("walls of each kind keep every particle of a sloshing basin inside, and the volume is unchanged") {
-  for (WallKind kind : {WallKind::dummy, WallKind::mirror}) {
+  for (WallKind kind : {WallKind::dummy, WallKind::mirror, WallKind::repellent}) {
     RegionSetup setup = box_setup(10, 4, 0.25);
     setup.walls = {WallSetup{kind, false}};
     InitialWater2D water;
@@ -182,6 +182,15 @@ TEST_CASE("walls of each kind keep every particle of a sloshing basin inside, an
     CHECK(std::abs(model.stored_volume() - volume0) <= 1e-12 * volume0);
     CHECK(max_speed < 3.0);  // walls must not inject energy
   }
+}
+
+TEST_CASE("a repellent wall with no slip is refused (its force has no tangential part)") {
+  RegionSetup setup = box_setup(4, 4, 0.5);
+  setup.walls = {WallSetup{WallKind::repellent, true}};
+  InitialWater2D water;
+  water.depth = 1.0;
+  setup.initial = {water};
+  CHECK_THROWS_AS(RegionModel({setup}, Solver2DConfig{}), InputError);
 }
 
 TEST_CASE("a non-positive depth stops the run naming the particle, its place and the time") {

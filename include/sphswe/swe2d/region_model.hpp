@@ -36,8 +36,8 @@
 //   * Manning friction semi-implicitly in the velocity update.
 //   * time stepping as the 1D model (sim/model.hpp): half-step predictor, rates at n+1/2,
 //     velocity kick and position Verlet drift.
-// Walls, selectable per wall (outline or island), free slip by default or no slip (repellent
-// particles, Monaghan & Kos 1999, are not offered: see the README's status):
+// Walls, selectable per wall (outline or island), free slip by default or no slip (dummy and
+// mirror walls; repellent walls are free slip only):
 //   * dummy particles (Adami, Hu & Adams 2012, the default) in layers outside the wall
 //     (geometry::Domain places them, exact on arcs, corners filled). Before each rates pass a
 //     dummy takes the Shepard-interpolated water level of the fluid around it (impermeability
@@ -47,12 +47,22 @@
 //     images by plane symmetry across straight edges, radial symmetry across arcs (Colagrossi &
 //     Landrini 2003) and point symmetry through convex corners (Ferrari et al. 2009), carrying
 //     its depth, volume and level and its mirrored velocity; refreshed before each pass.
+//   * repellent particles (Monaghan & Kos 1999, in the radial form of Monaghan & Kajtar 2009):
+//     one line on the wall at spacing dx/8, out of the SPH sums, each pushing a fluid particle a
+//     at distance r away from it with  c_a^2 h_w sum_k db r_ak W(r_ak, h_w) / r_ak^2  (W the 2D
+//     Wendland kernel, db the spacing along the wall). The range 2 h_w = dx/2 is the lattice's
+//     stand-off from the wall, so the force is zero in the initial state. Next to such a wall the
+//     water leaves a void; the rest switch treats it like a shore held by the wall (regulariser
+//     off, the level term from the particle's own renormalised slope), so at rest nothing acts
+//     and the lake stays exactly at rest; in moving water the wall force is what stops a particle
+//     short of the wall. Its time-step limit is dt <= 0.25 sqrt(h / |a_wall|) (Monaghan 1992).
 // A particle that still crosses a wall in a step is reflected back with its normal velocity
 // reversed, so no volume leaves a closed region.
 //
 // Storage: one ParticleStore ("particles2d") for the fluid, dummy and mirror particles of every
-// region; `kind` (0 fluid, 1 dummy, 2 mirror ghost) tells them apart and pairs of different
-// regions are masked out.
+// region and the repellent particles; `kind` (0 fluid, 1 dummy, 2 mirror ghost, 3 repellent) tells
+// them apart and pairs of different regions are masked out (a repellent particle's region is
+// -(r + 2), so no SPH sum sees it).
 #include <memory>
 #include <optional>
 #include <string>
@@ -79,6 +89,7 @@ struct InitialWater2D {
 enum class WallKind {
   dummy,      ///< layers of dummy particles outside the wall (Adami, Hu & Adams 2012)
   mirror,     ///< ghost images of the fluid, plane symmetry at edges and point symmetry at corners
+  repellent,  ///< one line of boundary particles on the wall exerting a short-range force (Monaghan & Kos 1999)
 };
 
 struct WallSetup {
@@ -143,6 +154,7 @@ class RegionModel final : public sim::Model {
     FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, inv_lbar, gx, gy, one_sided, shore, kind, region;  // hot
     FieldId m, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, speed;  // cold
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
+    FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
   };
   const Fields& fields() const noexcept { return f_; }
 
@@ -160,6 +172,7 @@ class RegionModel final : public sim::Model {
   void regenerate_mirror_ghosts(real range);
   void remap_ghost_parents();
   void refresh_mirror_ghosts(bool derived);
+  void pass_repellent_walls();
   void summation_depth();
   void predict(real dt);
   void correct(real dt);
@@ -177,7 +190,7 @@ class RegionModel final : public sim::Model {
   real min_split_volume_ = 0;
   std::vector<std::vector<bool>> mirror_walls_;  ///< per region, per wall: mirror ghosts?
   std::vector<bool> region_has_mirror_;
-  bool has_mirror_ = false;
+  bool has_mirror_ = false, has_repellent_ = false;
   std::size_t fluid_count_ = 0, split_count_ = 0;
 };
 
