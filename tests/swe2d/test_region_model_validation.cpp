@@ -132,25 +132,31 @@ TEST_CASE("2D cylindrical dam break on a dry bed: profiles against Rodriguez-Paz
   CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-12);
 }
 
-TEST_CASE("2D lake at rest: irregular wall with arcs and corners, bump, step, island, 100 s") {
-  const auto run = run_case("still_water_2d");
-  const sim::Model& model = run.model();
-  const auto* regions = dynamic_cast<const swe2d::RegionModel*>(&model);
-  REQUIRE(regions != nullptr);
-  const auto& f = regions->fields();
-  const ParticleStore& s = model.store();
-  double max_speed = 0, max_level = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s.data(f.kind)[i] != 0) continue;
-    max_speed = std::max(max_speed, std::hypot(s.data(f.u)[i], s.data(f.v)[i]));
-    max_level = std::max(max_level, std::abs(s.data(f.level)[i] - 1.0));
+TEST_CASE("2D lake at rest: irregular wall with arcs and corners, bump, step, island, 100 s, each kind of wall") {
+  // The case's own walls are dummy; mirror and repellent are set on the outline and the island.
+  for (const char* kind : {"dummy", "mirror", "repellent"}) {
+    const std::string wall = kind;
+    const auto run = run_case("still_water_2d", {"region[0].wall=" + wall, "region[0].island[0].wall=" + wall,
+                                                 "output.frames=false"});
+    const sim::Model& model = run.model();
+    const auto* regions = dynamic_cast<const swe2d::RegionModel*>(&model);
+    REQUIRE(regions != nullptr);
+    const auto& f = regions->fields();
+    const ParticleStore& s = model.store();
+    double max_speed = 0, max_level = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (s.data(f.kind)[i] != 0) continue;
+      max_speed = std::max(max_speed, std::hypot(s.data(f.u)[i], s.data(f.v)[i]));
+      max_level = std::max(max_level, std::abs(s.data(f.level)[i] - 1.0));
+    }
+    MESSAGE("2D lake at rest, " << wall << " walls, after " << run.summary.simulated_time << " s ("
+            << regions->fluid_count() << " fluid particles): max |U| = " << max_speed << " m/s, max |level - 1| = "
+            << max_level << " m");
+    CHECK(run.summary.simulated_time == doctest::Approx(100));
+    CHECK(max_speed <= 1e-5);
+    CHECK(max_level <= 1e-5);
+    CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-12);
   }
-  MESSAGE("2D lake at rest after " << run.summary.simulated_time << " s (" << regions->fluid_count()
-          << " fluid particles): max |U| = " << max_speed << " m/s, max |level - 1| = " << max_level << " m");
-  CHECK(run.summary.simulated_time == doctest::Approx(100));
-  CHECK(max_speed <= 1e-5);
-  CHECK(max_level <= 1e-5);
-  CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-12);
 }
 
 // Open item of the 2D issue: the run completes its 3 periods with a mean depth error of about
