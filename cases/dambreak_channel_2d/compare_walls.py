@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs the 2D dam break with each kind of wall (dummy, mirror) and prints, for each,
+"""Runs the 2D dam break with each kind of wall (dummy, mirror, repellent) and prints, for each,
 the centreline mean |d - Stoker| at t = 20 s, the middle-state depth and the depth spread across
 the width at x = 400, 600, 650 m (sampled at y = 2..18 m), plus the wall time.
 
@@ -45,7 +45,7 @@ def profile(path):
 
 
 print("%-10s %12s %10s %8s %8s %8s %8s" % ("wall", "centre err", "middle", "x=400", "x=600", "x=650", "wall s"))
-for kind in ("dummy", "mirror"):
+for kind in ("dummy", "mirror", "repellent"):
     out = os.path.join(out_root, kind)
     subprocess.run([sphswe, "run", case, "--out", out, "--quiet", "--set", "region[0].wall=" + kind,
                     "--set", "output.frames=false"], check=True)

@@ -19,7 +19,7 @@ namespace sphswe::swe2d {
 namespace {
 
 using Kernel = WendlandC2<2>;
-constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2, repellent_kind = 3;
+constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2;
 // Repellent walls: boundary particles per fluid spacing along the wall, and the force's range
 // (2 h_w) in fluid spacings: the initial lattice keeps half a spacing clear of every wall.
 constexpr real repellent_per_spacing = 8, repellent_range = 0.5;
@@ -49,7 +49,7 @@ FieldRegistry make_registry() {
   hot("gy", "1", "water-surface slope d(level)/dy (renormalised)");
   hot("one_sided", "1", "how one-sided the neighbourhood is: 0 inside the water, 1 at an edge");
   hot("shore", "1", "1 at an edge held by a rising bed, 0 inside or at an open front", 0, true);
-  hot("kind", "1", "0 fluid, 1 dummy wall particle, 2 mirror ghost, 3 repellent wall particle", 1, true);
+  hot("kind", "1", "0 fluid, 1 dummy wall particle, 2 mirror ghost", 1, true);
   hot("region", "1", "index of the region (order of [[region]] in the case file)", -1, true);
   cold("m", "m^3", "water volume carried by the particle (constant; dummy: spacing^2 d)", 0, true);
   cold("Mxx", "1", "inverse renormalisation matrix, xx", 1);
@@ -262,6 +262,7 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
     if (!regions_[r].domain || !regions_[r].bed) throw InputError("region '" + regions_[r].name + "' lacks a domain or a bed");
     h_floor_.push_back(0.5 * config_.h_factor * regions_[r].spacing);
     mirror_walls_.emplace_back();
+    repellent_.emplace_back();
     for (const WallSetup& w : regions_[r].walls) mirror_walls_.back().push_back(w.kind == WallKind::mirror);
     region_has_mirror_.push_back(std::find(mirror_walls_.back().begin(), mirror_walls_.back().end(), true) !=
                                  mirror_walls_.back().end());
@@ -397,8 +398,7 @@ void RegionModel::place_particles(std::size_t r) {
   // Repellent particles: one line on every repellent wall, the midpoints of equal parts about
   // db = dx / repellent_per_spacing long of each edge (a midpoint rule for the line integrals
   // of pass_repellent_walls; corners need nothing more: the void beyond two edges is bounded
-  // by them). V holds the part's length, (nx, ny) the normal into the water. Their region is
-  // -(r + 2), so every SPH pair loop (which pairs only equal regions) leaves them out.
+  // by them).
   // The barrier's scale c^2 is fixed, from the region's deepest initial water: a force that
   // depends on position only is conservative.
   real d_deepest = 0;
@@ -423,21 +423,33 @@ void RegionModel::place_particles(std::size_t r) {
       }
     }
   }
-  const std::size_t first_line = store_.append(line.size());
-  for (std::size_t k = 0; k < line.size(); ++k) {
-    const std::size_t i = first_line + k;
-    store_.data(f_.x)[i] = line[k].p[0];
-    store_.data(f_.y)[i] = line[k].p[1];
-    store_.data(f_.V)[i] = line[k].length;
-    store_.data(f_.h)[i] = 0.5 * repellent_range * dx;  // h_w: the barrier reaches 2 h_w
-    store_.data(f_.d)[i] = 0;
-    store_.data(f_.c)[i] = c_barrier;
-    store_.data(f_.kind)[i] = repellent_kind;
-    store_.data(f_.region)[i] = -static_cast<real>(r) - 2;
-    store_.data(f_.nx)[i] = line[k].normal[0];
-    store_.data(f_.ny)[i] = line[k].normal[1];
-    store_.data(f_.inv_lbar)[i] = 1;
-    store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+  if (line.empty()) return;
+  // Bin them once (they never move) in cells of a spacing, over the region's bounding box.
+  RepellentLine& wall = repellent_[r];
+  wall.h_w = 0.5 * repellent_range * dx;  // the barrier reaches 2 h_w
+  wall.c2 = c_barrier * c_barrier;
+  wall.cell = dx;
+  wall.x0 = box[0][0] - dx;
+  wall.y0 = box[0][1] - dx;
+  wall.columns = static_cast<std::int64_t>(std::ceil((box[1][0] - wall.x0) / dx)) + 2;
+  wall.rows = static_cast<std::int64_t>(std::ceil((box[1][1] - wall.y0) / dx)) + 2;
+  auto cell_of = [&](const LinePoint& q) {
+    const auto cx = std::clamp<std::int64_t>(static_cast<std::int64_t>((q.p[0] - wall.x0) / dx), 0, wall.columns - 1);
+    const auto cy = std::clamp<std::int64_t>(static_cast<std::int64_t>((q.p[1] - wall.y0) / dx), 0, wall.rows - 1);
+    return static_cast<std::size_t>(cy * wall.columns + cx);
+  };
+  wall.cell_start.assign(static_cast<std::size_t>(wall.columns * wall.rows) + 1, 0);
+  for (const LinePoint& q : line) ++wall.cell_start[cell_of(q) + 1];
+  for (std::size_t k = 1; k < wall.cell_start.size(); ++k) wall.cell_start[k] += wall.cell_start[k - 1];
+  std::vector<std::uint32_t> fill(wall.cell_start.begin(), wall.cell_start.end() - 1);
+  for (auto* v : {&wall.x, &wall.y, &wall.nx, &wall.ny, &wall.length}) v->resize(line.size());
+  for (const LinePoint& q : line) {
+    const std::uint32_t k = fill[cell_of(q)]++;
+    wall.x[k] = q.p[0];
+    wall.y[k] = q.p[1];
+    wall.nx[k] = q.normal[0];
+    wall.ny[k] = q.normal[1];
+    wall.length[k] = q.length;
   }
 }
 
@@ -597,62 +609,59 @@ void RegionModel::refresh_mirror_ghosts(bool derived) {
 }
 
 void RegionModel::pass_repellent_walls() {
-  // Two forces from each boundary particle b (db long, normal n_b into the water) on fluid a:
+  // Two forces from each repellent particle b (db long, normal n_b into the water) on fluid a:
   //  * the missing pressure (Monaghan & Kos 1999: the boundary force stands for the pressure of
   //    the particles the wall lacks). The regulariser 2 phi_a P_a / d_a of pass_rates, summed
-  //    over a kernel support cut by the wall, pushes a into the void with (2 phi P / d) lbar^-1
+  //    over a kernel support cut by the wall, pushes a into the void by (2 phi P / d) lbar^-1
   //    times the void's integral of grad W, which is -n times the line integral of W along the
   //    wall (divergence theorem); the midpoint rule over the line gives
   //      phi_a g d_a lbar_a^-1 sum_b db W(r_ab, h_a) n_b,
-  //    which is zero at rest (phi = 0) and cancels that push in moving water at any distance.
+  //    zero at rest (phi = 0), and in moving water the continuum value of that push.
   //  * a barrier against close approach (Monaghan & Kajtar 2009, eq. 3.1, with Monaghan & Kos's
-  //    scale c^2): c_b^2 h_w db r_ab W(r_ab, h_w) / r_ab^2 within 2 h_w = half a spacing, so
-  //    zero on the initial lattice; c_b is fixed (the region's deepest water), so it conserves
-  //    energy.
-  // Serial scatter over the (few) boundary particles' cells: no races.
-  const real *x = store_.data(f_.x), *y = store_.data(f_.y), *kind = store_.data(f_.kind);
-  const real *region = store_.data(f_.region), *V = store_.data(f_.V), *h = store_.data(f_.h), *c = store_.data(f_.c);
-  const real *nx = store_.data(f_.nx), *ny = store_.data(f_.ny), *phi = store_.data(f_.phi), *d = store_.data(f_.d);
-  const real* inv_lbar = store_.data(f_.inv_lbar);
-  real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *wall_a = store_.data(f_.wall_a);
-  const real g = config_.gravity;
+  //    scale c^2): c^2 h_w db r_ab W(r_ab, h_w) / r_ab^2 within 2 h_w = half a spacing, so zero
+  //    on the initial lattice; c is fixed (the region's deepest initial water): it conserves energy.
+  // A gather per fluid particle over the fixed cell list, scalar (only particles next to a wall
+  // find any).
   const std::size_t n = store_.size();
-  std::vector<real> barrier_x(n, 0), barrier_y(n, 0);
-  std::vector<std::uint8_t> seen(n, 0);
-  std::vector<ParticleIndex> touched;
-  std::fill(wall_a, wall_a + n, real(0));
-  const CellGrid& grid = search_.grid();
-  for (std::size_t cell = 0; cell < grid.cell_count(); ++cell) {
-    const IndexRange own = grid.cell(cell);
-    for (ParticleIndex b = own.begin; b < own.end; ++b) {
-      if (kind[b] != repellent_kind) continue;
-      const real fluid_region = -region[b] - 2, h_w = h[b], reach2 = 4 * h_w * h_w;
-      for (const IndexRange& range : grid.neighbour_ranges(cell))
-        for (ParticleIndex a = range.begin; a < range.end; ++a) {
-          if (kind[a] != fluid_kind || region[a] != fluid_region) continue;
-          const real rx = x[a] - x[b], ry = y[a] - y[b], r2 = rx * rx + ry * ry;
-          if (!(r2 < 4 * h[a] * h[a])) continue;
+  const real g = config_.gravity;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+    const real *x = store_.data(f_.x), *y = store_.data(f_.y), *h = store_.data(f_.h), *kind = store_.data(f_.kind);
+    const real *phi = store_.data(f_.phi), *d = store_.data(f_.d), *inv_lbar = store_.data(f_.inv_lbar);
+    real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *wall_a = store_.data(f_.wall_a);
+    for (std::size_t a = range.begin(); a != range.end(); ++a) {
+      wall_a[a] = 0;
+      if (kind[a] != fluid_kind) continue;
+      const RepellentLine& wall = repellent_[region_of(a)];
+      if (wall.x.empty()) continue;
+      const real reach = 2 * h[a], inv_h = 1 / h[a], inv_hw = 1 / wall.h_w, reach_w2 = 4 * wall.h_w * wall.h_w;
+      const auto lo_x = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((x[a] - reach - wall.x0) / wall.cell)));
+      const auto hi_x = std::min<std::int64_t>(wall.columns - 1, static_cast<std::int64_t>(std::floor((x[a] + reach - wall.x0) / wall.cell)));
+      const auto lo_y = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((y[a] - reach - wall.y0) / wall.cell)));
+      const auto hi_y = std::min<std::int64_t>(wall.rows - 1, static_cast<std::int64_t>(std::floor((y[a] + reach - wall.y0) / wall.cell)));
+      real pressure_x = 0, pressure_y = 0, barrier_x = 0, barrier_y = 0;
+      for (std::int64_t cy = lo_y; cy <= hi_y; ++cy) {
+        const auto row = static_cast<std::size_t>(cy * wall.columns);
+        for (std::uint32_t b = wall.cell_start[row + static_cast<std::size_t>(lo_x)];
+             b < wall.cell_start[row + static_cast<std::size_t>(hi_x) + 1]; ++b) {
+          const real rx = x[a] - wall.x[b], ry = y[a] - wall.y[b], r2 = rx * rx + ry * ry;
+          if (!(r2 < reach * reach)) continue;
           const real r = std::sqrt(r2);
-          const real pressure = phi[a] * g * d[a] * inv_lbar[a] * V[b] * Kernel::value(r, 1 / h[a]);
-          dudt[a] += pressure * nx[b];
-          dvdt[a] += pressure * ny[b];
-          if (!(r2 < reach2)) continue;
-          // A particle on a boundary particle (r -> 0) is caught by the reflection, not here.
-          const real f = c[b] * c[b] * h_w * V[b] * Kernel::value(r, 1 / h_w) / std::max(r2, real(1e-4) * h_w * h_w);
-          if (!seen[a]) {
-            seen[a] = 1;
-            touched.push_back(a);
-          }
-          barrier_x[a] += f * rx;
-          barrier_y[a] += f * ry;
+          const real w = wall.length[b] * Kernel::value(r, inv_h);
+          pressure_x += w * wall.nx[b];
+          pressure_y += w * wall.ny[b];
+          if (!(r2 < reach_w2)) continue;
+          // A particle on a repellent particle (r -> 0) is caught by the reflection, not here.
+          const real f = wall.length[b] * Kernel::value(r, inv_hw) / std::max(r2, real(1e-4) * wall.h_w * wall.h_w);
+          barrier_x += f * rx;
+          barrier_y += f * ry;
         }
+      }
+      const real pressure = phi[a] * g * d[a] * inv_lbar[a], barrier = wall.c2 * wall.h_w;
+      dudt[a] += pressure * pressure_x + barrier * barrier_x;
+      dvdt[a] += pressure * pressure_y + barrier * barrier_y;
+      wall_a[a] = barrier * std::hypot(barrier_x, barrier_y);
     }
-  }
-  for (ParticleIndex a : touched) {
-    dudt[a] += barrier_x[a];
-    dvdt[a] += barrier_y[a];
-    wall_a[a] = std::hypot(barrier_x[a], barrier_y[a]);
-  }
+  });
 }
 
 void RegionModel::update_neighbours(real lookahead) {
@@ -668,7 +677,7 @@ void RegionModel::update_neighbours(real lookahead) {
     if (kind[i] == fluid_kind) {
       wanted = std::max(wanted, std::max(config_.h_factor * std::sqrt(m[i] / d[i]), h_floor_[region_of(i)]));
       h_fluid = std::max(h_fluid, h[i]);
-    } else if (kind[i] == wall_kind || kind[i] == repellent_kind) {
+    } else if (kind[i] == wall_kind) {
       wanted = std::max(wanted, h[i]);
     }
   }

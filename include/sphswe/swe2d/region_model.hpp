@@ -60,9 +60,9 @@
 // reversed, so no volume leaves a closed region.
 //
 // Storage: one ParticleStore ("particles2d") for the fluid, dummy and mirror particles of every
-// region and the repellent particles; `kind` (0 fluid, 1 dummy, 2 mirror ghost, 3 repellent) tells
-// them apart and pairs of different regions are masked out (a repellent particle's region is
-// -(r + 2), so no SPH sum sees it).
+// region; `kind` (0 fluid, 1 dummy, 2 mirror ghost) tells them apart and pairs of different
+// regions are masked out. Repellent particles are fixed and take part in no SPH sum: they are
+// kept per region in their own cell list (RepellentLine), not in the store.
 #include <memory>
 #include <optional>
 #include <string>
@@ -190,6 +190,16 @@ class RegionModel final : public sim::Model {
   real min_split_volume_ = 0;
   std::vector<std::vector<bool>> mirror_walls_;  ///< per region, per wall: mirror ghosts?
   std::vector<bool> region_has_mirror_;
+  /// Repellent particles of one region: fixed points on the wall, binned once in a dense grid
+  /// of cells `cell` wide (CSR: points of cell k are [cell_start[k], cell_start[k + 1])).
+  struct RepellentLine {
+    std::vector<real> x, y, nx, ny, length;  ///< position, normal into the water, part length db
+    real h_w = 0, c2 = 0;                    ///< barrier: smoothing length and fixed scale c^2
+    real x0 = 0, y0 = 0, cell = 1;
+    std::int64_t columns = 0, rows = 0;
+    std::vector<std::uint32_t> cell_start;
+  };
+  std::vector<RepellentLine> repellent_;  ///< per region (empty: no repellent wall)
   bool has_mirror_ = false, has_repellent_ = false;
   std::size_t fluid_count_ = 0, split_count_ = 0;
 };
