@@ -369,7 +369,11 @@ TEST_CASE("bad input exits 2 with a message naming file, line and key, and write
   }
   SUBCASE("2D: a wall kind that does not exist") {
     v.text = replaced(region_case, "spacing = 0.5\n", "spacing = 0.5\nwall = \"repelent\"\n");
-    v.expected = {at_line(v.text, "wall = \"repelent\""), "'region[0].wall'", "'dummy'", "'mirror'"};
+    v.expected = {at_line(v.text, "wall = \"repelent\""), "'region[0].wall'", "'dummy'", "'mirror'", "'repellent'"};
+  }
+  SUBCASE("2D: a repellent wall with no slip (repellent walls are free slip only)") {
+    v.text = replaced(region_case, "spacing = 0.5\n", "spacing = 0.5\nwall = \"repellent\"\nslip = \"no_slip\"\n");
+    v.expected = {at_line(v.text, "slip = \"no_slip\""), "'region[0].slip'", "free slip only"};
   }
 
   if (!v.no_file) box.write_case(v.text);

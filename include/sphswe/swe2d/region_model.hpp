@@ -47,15 +47,24 @@
 //     images by plane symmetry across straight edges, radial symmetry across arcs (Colagrossi &
 //     Landrini 2003) and point symmetry through convex corners (Ferrari et al. 2009), carrying
 //     its depth, volume and level and its mirrored velocity; refreshed before each pass.
-//   * repellent particles (Monaghan & Kos 1999, in the radial form of Monaghan & Kajtar 2009):
-//     one line on the wall at spacing dx/8, out of the SPH sums, each pushing a fluid particle a
-//     at distance r away from it with  c_a^2 h_w sum_k db r_ak W(r_ak, h_w) / r_ak^2  (W the 2D
-//     Wendland kernel, db the spacing along the wall). The range 2 h_w = dx/2 is the lattice's
-//     stand-off from the wall, so the force is zero in the initial state. Next to such a wall the
-//     water leaves a void; the rest switch treats it like a shore held by the wall (regulariser
-//     off, the level term from the particle's own renormalised slope), so at rest nothing acts
-//     and the lake stays exactly at rest; in moving water the wall force is what stops a particle
-//     short of the wall. Its time-step limit is dt <= 0.25 sqrt(h / |a_wall|) (Monaghan 1992).
+//   * repellent particles (Monaghan & Kos 1999): one fixed line on the wall at spacing dx/8,
+//     in no SPH sum, exerting two forces on the fluid (pass_repellent_walls):
+//     - the pressure the wall's void lacks: the regulariser 2 phi P / d over a support cut by
+//       the wall pushes into the void by (2 phi P / d) lbar^-1 times the void's integral of
+//       grad W, which the divergence theorem turns into a line integral of W along the wall;
+//       the line's midpoint sum returns phi_a g d_a lbar_a^-1 sum_b db W(r_ab, h_a) n_b. The
+//       rest switch phi makes it zero at rest, and the level-difference form needs no wall
+//       (a flat level has no differences), so the lake stays exactly at rest; next to such a
+//       wall the void is not taken for a shore (the regulariser stays on).
+//     - a barrier against close approach (Monaghan & Kajtar 2009, eq. 3.1, with Monaghan &
+//       Kos's scale c^2): c^2 h_w sum_b db r_ab W(r_ab, h_w) / r_ab^2, range 2 h_w = dx/2, the
+//       initial lattice's stand-off, so zero at the start; c fixed (the region's deepest
+//       water), so the force depends on position only and conserves energy. Its time-step
+//       limit is dt <= 0.25 sqrt(h / |a|) (Monaghan 1992).
+//     Free slip only: the force is normal to a straight wall, with nothing tangential to hold.
+//     The midpoint sum is the continuum value; on the lattice the first rows' discrete sums
+//     differ from it by a few % (row 0) to 40 % (row 1), which is what seeds cross-channel
+//     waves in moving water (cases/dambreak_channel_2d/README.md).
 // A particle that still crosses a wall in a step is reflected back with its normal velocity
 // reversed, so no volume leaves a closed region.
 //
