@@ -612,11 +612,14 @@ void RegionModel::pass_repellent_walls() {
   // Two forces from each repellent particle b (db long, normal n_b into the water) on fluid a:
   //  * the missing pressure (Monaghan & Kos 1999: the boundary force stands for the pressure of
   //    the particles the wall lacks). The regulariser 2 phi_a P_a / d_a of pass_rates, summed
-  //    over a kernel support cut by the wall, pushes a into the void by (2 phi P / d) lbar^-1
-  //    times the void's integral of grad W, which is -n times the line integral of W along the
-  //    wall (divergence theorem); the midpoint rule over the line gives
-  //      phi_a g d_a lbar_a^-1 sum_b db W(r_ab, h_a) n_b,
-  //    zero at rest (phi = 0), and in moving water the continuum value of that push.
+  //    over a kernel support cut by the wall, pushes a into the void; the wall returns the
+  //    regulariser of the particles the void would hold as the lattice sees it: rows at
+  //    (k + 1/2) s_a behind each boundary particle (s_a = sqrt(V_a), a's own spacing), continuous
+  //    along the wall (the line's midpoint sum, area s_a db each):
+  //      -phi_a g d_a lbar_a^-1 sum_b sum_k s_a db F(r_av, h_a) r_av,  v = b - (k + 1/2) s_a n_b.
+  //    (The continuum value, a line integral of W by the divergence theorem, misses the first
+  //    rows' discrete sums by 2 % and 40 %; these rows match them within 0.3 %.) Zero at rest
+  //    (phi = 0), the lake stays exactly at rest.
   //  * a barrier against close approach (Monaghan & Kajtar 2009, eq. 3.1, with Monaghan & Kos's
   //    scale c^2): c^2 h_w db r_ab W(r_ab, h_w) / r_ab^2 within 2 h_w = half a spacing, so zero
   //    on the initial lattice; c is fixed (the region's deepest initial water): it conserves energy.
@@ -627,13 +630,14 @@ void RegionModel::pass_repellent_walls() {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
     const real *x = store_.data(f_.x), *y = store_.data(f_.y), *h = store_.data(f_.h), *kind = store_.data(f_.kind);
     const real *phi = store_.data(f_.phi), *d = store_.data(f_.d), *inv_lbar = store_.data(f_.inv_lbar);
+    const real* V = store_.data(f_.V);
     real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *wall_a = store_.data(f_.wall_a);
     for (std::size_t a = range.begin(); a != range.end(); ++a) {
       wall_a[a] = 0;
       if (kind[a] != fluid_kind) continue;
       const RepellentLine& wall = repellent_[region_of(a)];
       if (wall.x.empty()) continue;
-      const real reach = 2 * h[a], inv_h = 1 / h[a], inv_hw = 1 / wall.h_w, reach_w2 = 4 * wall.h_w * wall.h_w;
+      const real reach = 2 * h[a], inv_h = 1 / h[a], spacing = std::sqrt(V[a]), inv_hw = 1 / wall.h_w, reach_w2 = 4 * wall.h_w * wall.h_w;
       const auto lo_x = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((x[a] - reach - wall.x0) / wall.cell)));
       const auto hi_x = std::min<std::int64_t>(wall.columns - 1, static_cast<std::int64_t>(std::floor((x[a] + reach - wall.x0) / wall.cell)));
       const auto lo_y = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((y[a] - reach - wall.y0) / wall.cell)));
@@ -645,11 +649,16 @@ void RegionModel::pass_repellent_walls() {
              b < wall.cell_start[row + static_cast<std::size_t>(hi_x) + 1]; ++b) {
           const real rx = x[a] - wall.x[b], ry = y[a] - wall.y[b], r2 = rx * rx + ry * ry;
           if (!(r2 < reach * reach)) continue;
-          const real r = std::sqrt(r2);
-          const real w = wall.length[b] * Kernel::value(r, inv_h);
-          pressure_x += w * wall.nx[b];
-          pressure_y += w * wall.ny[b];
+          for (real behind = real(0.5) * spacing; behind < reach; behind += spacing) {
+            const real vx = rx + behind * wall.nx[b], vy = ry + behind * wall.ny[b];  // r_a - r_v
+            const real rv = std::sqrt(vx * vx + vy * vy);
+            if (!(rv < reach)) break;
+            const real VF = spacing * wall.length[b] * Kernel::gradient_factor(rv, inv_h);
+            pressure_x -= VF * vx;
+            pressure_y -= VF * vy;
+          }
           if (!(r2 < reach_w2)) continue;
+          const real r = std::sqrt(r2);
           // A particle on a repellent particle (r -> 0) is caught by the reflection, not here.
           const real f = wall.length[b] * Kernel::value(r, inv_hw) / std::max(r2, real(1e-4) * wall.h_w * wall.h_w);
           barrier_x += f * rx;
