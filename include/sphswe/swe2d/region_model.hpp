@@ -50,10 +50,11 @@
 //   * repellent particles (Monaghan & Kos 1999): one fixed line on the wall at spacing dx/8,
 //     in no SPH sum, exerting two forces on the fluid (pass_repellent_walls):
 //     - the pressure the wall's void lacks: the regulariser 2 phi P / d over a support cut by
-//       the wall pushes into the void by (2 phi P / d) lbar^-1 times the void's integral of
-//       grad W, which the divergence theorem turns into a line integral of W along the wall;
-//       the line's midpoint sum returns phi_a g d_a lbar_a^-1 sum_b db W(r_ab, h_a) n_b. The
-//       rest switch phi makes it zero at rest, and the level-difference form needs no wall
+//       the wall pushes into the void; the wall returns the regulariser of the particles the
+//       void would hold, as rows at (k + 1/2) sqrt(V_a) behind each boundary particle
+//       (continuous along the wall, discrete across it, as the lattice sees it: within 0.3 % of
+//       the cut lattice sums, where the continuum line integral of W misses row 1 by 40 %).
+//       The rest switch phi makes it zero at rest, and the level-difference form needs no wall
 //       (a flat level has no differences), so the lake stays exactly at rest; next to such a
 //       wall the void is not taken for a shore (the regulariser stays on).
 //     - a barrier against close approach (Monaghan & Kajtar 2009, eq. 3.1, with Monaghan &
@@ -62,9 +63,8 @@
 //       water), so the force depends on position only and conserves energy. Its time-step
 //       limit is dt <= 0.25 sqrt(h / |a|) (Monaghan 1992).
 //     Free slip only: the force is normal to a straight wall, with nothing tangential to hold.
-//     The midpoint sum is the continuum value; on the lattice the first rows' discrete sums
-//     differ from it by a few % (row 0) to 40 % (row 1), which is what seeds cross-channel
-//     waves in moving water (cases/dambreak_channel_2d/README.md).
+//     Nothing completes the level term or the viscosity beyond the wall, so moving water next to
+//     it is less accurate than with dummy or mirror walls (cases/dambreak_channel_2d/README.md).
 // A particle that still crosses a wall in a step is reflected back with its normal velocity
 // reversed, so no volume leaves a closed region.
 //
