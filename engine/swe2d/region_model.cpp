@@ -20,6 +20,9 @@ namespace {
 
 using Kernel = WendlandC2<2>;
 constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2, buffer_kind = 3;
+// Repellent walls: boundary particles per fluid spacing along the wall, and the force's range
+// (2 h_w) in fluid spacings: the initial lattice keeps half a spacing clear of every wall.
+constexpr real repellent_per_spacing = 8, repellent_range = 0.5;
 
 FieldRegistry make_registry() {
   FieldRegistry r;
@@ -70,6 +73,7 @@ FieldRegistry make_registry() {
   cold("image", "1", "mirror ghosts: 0 reflection in a line (edges, arcs' tangents), 1 point symmetry (corners)");
   cold("qx", "m", "mirror ghosts: midpoint of parent and image (on the mirror line, or the corner)");
   cold("qy", "m", "mirror ghosts: see qx");
+  cold("wall_a", "m/s^2", "|acceleration| from repellent walls");
   return r;
 }
 
@@ -250,6 +254,7 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   f_.image = reg.require("image");
   f_.qx = reg.require("qx");
   f_.qy = reg.require("qy");
+  f_.wall_a = reg.require("wall_a");
 
   if (regions_.empty()) throw InputError("2D model: no region");
   for (std::size_t r = 0; r < regions_.size(); ++r) {
@@ -258,10 +263,17 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
     if (!regions_[r].domain || !regions_[r].bed) throw InputError("region '" + regions_[r].name + "' lacks a domain or a bed");
     h_floor_.push_back(0.5 * config_.h_factor * regions_[r].spacing);
     mirror_walls_.emplace_back();
+    repellent_.emplace_back();
     for (const WallSetup& w : regions_[r].walls) mirror_walls_.back().push_back(w.kind == WallKind::mirror);
     region_has_mirror_.push_back(std::find(mirror_walls_.back().begin(), mirror_walls_.back().end(), true) !=
                                  mirror_walls_.back().end());
     has_mirror_ = has_mirror_ || region_has_mirror_.back();
+    for (const WallSetup& w : regions_[r].walls) {
+      if (w.kind != WallKind::repellent) continue;
+      has_repellent_ = true;
+      // The wall force is normal to a straight wall by symmetry: it has no tangential part.
+      if (w.no_slip) throw InputError("region '" + regions_[r].name + "': repellent walls are free slip only (slip = \"no_slip\" needs wall = \"dummy\" or \"mirror\")");
+    }
   }
   for (std::size_t r = 0; r < regions_.size(); ++r) {
     const geometry::Outline& outer = regions_[r].domain->outer();
@@ -437,6 +449,62 @@ void RegionModel::place_particles(std::size_t r) {
     store_.data(f_.inv_lbar)[i] = 1;
     store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
   }
+  // Repellent particles: one line on every repellent wall, the midpoints of equal parts about
+  // db = dx / repellent_per_spacing long of each edge (a midpoint rule for the line integrals
+  // of pass_repellent_walls; corners need nothing more: the void beyond two edges is bounded
+  // by them).
+  // The barrier's scale c^2 is fixed, from the region's deepest initial water: a force that
+  // depends on position only is conservative.
+  real d_deepest = 0;
+  for (const Seed& seed : seeds) d_deepest = std::max(d_deepest, seed.d);
+  const real c_barrier = std::sqrt(config_.gravity * d_deepest);
+  struct LinePoint {
+    geometry::Point p, normal;
+    real length;
+  };
+  std::vector<LinePoint> line;
+  for (std::size_t w = 0; w <= domain.islands().size(); ++w) {
+    if (kind_of_wall(w) != WallKind::repellent) continue;
+    const geometry::Outline& outline = w == 0 ? domain.outer() : domain.islands()[w - 1];
+    // Water side = side x the left normal of the edge direction (as geometry::Domain).
+    const real side = (outline.signed_area() > 0 ? 1 : -1) * (w == 0 ? 1 : -1);
+    for (const geometry::Edge& e : outline.edges()) {
+      const auto parts = std::max<long>(1, std::lround(e.length() * repellent_per_spacing / dx));
+      for (long k = 0; k < parts; ++k) {
+        const real t = (static_cast<real>(k) + real(0.5)) / static_cast<real>(parts);
+        const geometry::Point tangent = e.tangent(t);
+        line.push_back({e.at(t), {-side * tangent[1], side * tangent[0]}, e.length() / static_cast<real>(parts)});
+      }
+    }
+  }
+  if (line.empty()) return;
+  // Bin them once (they never move) in cells of a spacing, over the region's bounding box.
+  RepellentLine& wall = repellent_[r];
+  wall.h_w = 0.5 * repellent_range * dx;  // the barrier reaches 2 h_w
+  wall.c2 = c_barrier * c_barrier;
+  wall.cell = dx;
+  wall.x0 = box[0][0] - dx;
+  wall.y0 = box[0][1] - dx;
+  wall.columns = static_cast<std::int64_t>(std::ceil((box[1][0] - wall.x0) / dx)) + 2;
+  wall.rows = static_cast<std::int64_t>(std::ceil((box[1][1] - wall.y0) / dx)) + 2;
+  auto cell_of = [&](const LinePoint& q) {
+    const auto cx = std::clamp<std::int64_t>(static_cast<std::int64_t>((q.p[0] - wall.x0) / dx), 0, wall.columns - 1);
+    const auto cy = std::clamp<std::int64_t>(static_cast<std::int64_t>((q.p[1] - wall.y0) / dx), 0, wall.rows - 1);
+    return static_cast<std::size_t>(cy * wall.columns + cx);
+  };
+  wall.cell_start.assign(static_cast<std::size_t>(wall.columns * wall.rows) + 1, 0);
+  for (const LinePoint& q : line) ++wall.cell_start[cell_of(q) + 1];
+  for (std::size_t k = 1; k < wall.cell_start.size(); ++k) wall.cell_start[k] += wall.cell_start[k - 1];
+  std::vector<std::uint32_t> fill(wall.cell_start.begin(), wall.cell_start.end() - 1);
+  for (auto* v : {&wall.x, &wall.y, &wall.nx, &wall.ny, &wall.length}) v->resize(line.size());
+  for (const LinePoint& q : line) {
+    const std::uint32_t k = fill[cell_of(q)]++;
+    wall.x[k] = q.p[0];
+    wall.y[k] = q.p[1];
+    wall.nx[k] = q.normal[0];
+    wall.ny[k] = q.normal[1];
+    wall.length[k] = q.length;
+  }
 }
 
 void RegionModel::split_thin_particles() {
@@ -592,6 +660,71 @@ void RegionModel::refresh_mirror_ghosts(bool derived) {
       for (FieldId f : {f_.inv_lbar, f_.one_sided, f_.shore, f_.phi}) store_.data(f)[g] = store_.data(f)[p];
     }
   }
+}
+
+void RegionModel::pass_repellent_walls() {
+  // Two forces from each repellent particle b (db long, normal n_b into the water) on fluid a:
+  //  * the missing pressure (Monaghan & Kos 1999: the boundary force stands for the pressure of
+  //    the particles the wall lacks). The regulariser 2 phi_a P_a / d_a of pass_rates, summed
+  //    over a kernel support cut by the wall, pushes a into the void; the wall returns the
+  //    regulariser of the particles the void would hold as the lattice sees it: rows at
+  //    (k + 1/2) s_a behind each boundary particle (s_a = sqrt(V_a), a's own spacing), continuous
+  //    along the wall (the line's midpoint sum, area s_a db each):
+  //      -phi_a g d_a lbar_a^-1 sum_b sum_k s_a db F(r_av, h_a) r_av,  v = b - (k + 1/2) s_a n_b.
+  //    (The continuum value, a line integral of W by the divergence theorem, misses the first
+  //    rows' discrete sums by 2 % and 40 %; these rows match them within 0.3 %.) Zero at rest
+  //    (phi = 0), the lake stays exactly at rest.
+  //  * a barrier against close approach (Monaghan & Kajtar 2009, eq. 3.1, with Monaghan & Kos's
+  //    scale c^2): c^2 h_w db r_ab W(r_ab, h_w) / r_ab^2 within 2 h_w = half a spacing, so zero
+  //    on the initial lattice; c is fixed (the region's deepest initial water): it conserves energy.
+  // A gather per fluid particle over the fixed cell list, scalar (only particles next to a wall
+  // find any).
+  const std::size_t n = store_.size();
+  const real g = config_.gravity;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+    const real *x = store_.data(f_.x), *y = store_.data(f_.y), *h = store_.data(f_.h), *kind = store_.data(f_.kind);
+    const real *phi = store_.data(f_.phi), *d = store_.data(f_.d), *inv_lbar = store_.data(f_.inv_lbar);
+    const real* V = store_.data(f_.V);
+    real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *wall_a = store_.data(f_.wall_a);
+    for (std::size_t a = range.begin(); a != range.end(); ++a) {
+      wall_a[a] = 0;
+      if (kind[a] != fluid_kind) continue;
+      const RepellentLine& wall = repellent_[region_of(a)];
+      if (wall.x.empty()) continue;
+      const real reach = 2 * h[a], inv_h = 1 / h[a], spacing = std::sqrt(V[a]), inv_hw = 1 / wall.h_w, reach_w2 = 4 * wall.h_w * wall.h_w;
+      const auto lo_x = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((x[a] - reach - wall.x0) / wall.cell)));
+      const auto hi_x = std::min<std::int64_t>(wall.columns - 1, static_cast<std::int64_t>(std::floor((x[a] + reach - wall.x0) / wall.cell)));
+      const auto lo_y = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((y[a] - reach - wall.y0) / wall.cell)));
+      const auto hi_y = std::min<std::int64_t>(wall.rows - 1, static_cast<std::int64_t>(std::floor((y[a] + reach - wall.y0) / wall.cell)));
+      real pressure_x = 0, pressure_y = 0, barrier_x = 0, barrier_y = 0;
+      for (std::int64_t cy = lo_y; cy <= hi_y; ++cy) {
+        const auto row = static_cast<std::size_t>(cy * wall.columns);
+        for (std::uint32_t b = wall.cell_start[row + static_cast<std::size_t>(lo_x)];
+             b < wall.cell_start[row + static_cast<std::size_t>(hi_x) + 1]; ++b) {
+          const real rx = x[a] - wall.x[b], ry = y[a] - wall.y[b], r2 = rx * rx + ry * ry;
+          if (!(r2 < reach * reach)) continue;
+          for (real behind = real(0.5) * spacing; behind < reach; behind += spacing) {
+            const real vx = rx + behind * wall.nx[b], vy = ry + behind * wall.ny[b];  // r_a - r_v
+            const real rv = std::sqrt(vx * vx + vy * vy);
+            if (!(rv < reach)) break;
+            const real VF = spacing * wall.length[b] * Kernel::gradient_factor(rv, inv_h);
+            pressure_x -= VF * vx;
+            pressure_y -= VF * vy;
+          }
+          if (!(r2 < reach_w2)) continue;
+          const real r = std::sqrt(r2);
+          // A particle on a repellent particle (r -> 0) is caught by the reflection, not here.
+          const real f = wall.length[b] * Kernel::value(r, inv_hw) / std::max(r2, real(1e-4) * wall.h_w * wall.h_w);
+          barrier_x += f * rx;
+          barrier_y += f * ry;
+        }
+      }
+      const real pressure = phi[a] * g * d[a] * inv_lbar[a], barrier = wall.c2 * wall.h_w;
+      dudt[a] += pressure * pressure_x + barrier * barrier_x;
+      dvdt[a] += pressure * pressure_y + barrier * barrier_y;
+      wall_a[a] = barrier * std::hypot(barrier_x, barrier_y);
+    }
+  });
 }
 
 void RegionModel::update_neighbours(real lookahead) {
@@ -785,9 +918,10 @@ void RegionModel::pass_kernel_moments() {
         const real open = std::clamp((level[i] - setup.bed->elevation(ahead_x, ahead_y)) / d_i, real(0), real(1));
         departure = std::max(departure, edge_side * void_fraction * open);
         regulariser = 1 - edge_side * (1 - open);
-      } else {
+      } else if (const std::size_t w = setup.domain->nearest_wall({x[i], y[i]}).wall;
+                 !(w < setup.walls.size() && setup.walls[w].kind == WallKind::repellent)) {
         regulariser = 1 - edge_side * void_fraction;
-      }
+      }  // else a repellent wall: its force stands for the void's missing pressure (pass_repellent_walls)
     }
     // Water alone on a slope takes its own (bed) slope, as a shore does.
     regulariser = std::min(regulariser, 1 - alone);
@@ -903,6 +1037,7 @@ void RegionModel::compute_pair_passes() {
   if (has_mirror_) refresh_mirror_ghosts(true);
   if (config_.simd) pass_rates<real_batch>();
   else pass_rates<real>();
+  if (has_repellent_) pass_repellent_walls();
 }
 
 void RegionModel::compute_rates() {
@@ -1058,6 +1193,7 @@ real RegionModel::stable_dt(real cfl) const {
   const std::size_t n = store_.size();
   const real *h = store_.data(f_.h), *u = store_.data(f_.u), *v = store_.data(f_.v), *c = store_.data(f_.c);
   const real *d = store_.data(f_.d), *dddt = store_.data(f_.dddt), *kind = store_.data(f_.kind);
+  const real* wall_a = store_.data(f_.wall_a);
   return tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, n, 4096), std::numeric_limits<real>::infinity(),
       [&](const tbb::blocked_range<std::size_t>& range, real dt) {
@@ -1066,6 +1202,8 @@ real RegionModel::stable_dt(real cfl) const {
           dt = std::min(dt, cfl * h[i] / (std::hypot(u[i], v[i]) + c[i] + 1e-300));
           // Positivity (Chang, Chang & Garcia 2021): depth may shrink by at most half in a step.
           if (dddt[i] < 0) dt = std::min(dt, 0.5 * d[i] / -dddt[i]);
+          // Repellent walls are stiff: the force condition dt <= 0.25 sqrt(h / |a|) (Monaghan 1992).
+          if (wall_a[i] > 0) dt = std::min(dt, 0.25 * std::sqrt(h[i] / wall_a[i]));
         }
         return dt;
       },

@@ -36,8 +36,8 @@
 //   * Manning friction semi-implicitly in the velocity update.
 //   * time stepping as the 1D model (sim/model.hpp): half-step predictor, rates at n+1/2,
 //     velocity kick and position Verlet drift.
-// Walls, selectable per wall (outline or island), free slip by default or no slip (repellent
-// particles, Monaghan & Kos 1999, are not offered: see the README's status):
+// Walls, selectable per wall (outline or island), free slip by default or no slip (dummy and
+// mirror walls; repellent walls are free slip only):
 //   * dummy particles (Adami, Hu & Adams 2012, the default) in layers outside the wall
 //     (geometry::Domain places them, exact on arcs, corners filled). Before each rates pass a
 //     dummy takes the Shepard-interpolated water level of the fluid around it (impermeability
@@ -47,6 +47,24 @@
 //     images by plane symmetry across straight edges, radial symmetry across arcs (Colagrossi &
 //     Landrini 2003) and point symmetry through convex corners (Ferrari et al. 2009), carrying
 //     its depth, volume and level and its mirrored velocity; refreshed before each pass.
+//   * repellent particles (Monaghan & Kos 1999): one fixed line on the wall at spacing dx/8,
+//     in no SPH sum, exerting two forces on the fluid (pass_repellent_walls):
+//     - the pressure the wall's void lacks: the regulariser 2 phi P / d over a support cut by
+//       the wall pushes into the void; the wall returns the regulariser of the particles the
+//       void would hold, as rows at (k + 1/2) sqrt(V_a) behind each boundary particle
+//       (continuous along the wall, discrete across it, as the lattice sees it: within 0.3 % of
+//       the cut lattice sums, where the continuum line integral of W misses row 1 by 40 %).
+//       The rest switch phi makes it zero at rest, and the level-difference form needs no wall
+//       (a flat level has no differences), so the lake stays exactly at rest; next to such a
+//       wall the void is not taken for a shore (the regulariser stays on).
+//     - a barrier against close approach (Monaghan & Kajtar 2009, eq. 3.1, with Monaghan &
+//       Kos's scale c^2): c^2 h_w sum_b db r_ab W(r_ab, h_w) / r_ab^2, range 2 h_w = dx/2, the
+//       initial lattice's stand-off, so zero at the start; c fixed (the region's deepest
+//       water), so the force depends on position only and conserves energy. Its time-step
+//       limit is dt <= 0.25 sqrt(h / |a|) (Monaghan 1992).
+//     Free slip only: the force is normal to a straight wall, with nothing tangential to hold.
+//     Nothing completes the level term or the viscosity beyond the wall, so moving water next to
+//     it is less accurate than with dummy or mirror walls (cases/dambreak_channel_2d/README.md).
 // A particle that still crosses a wall in a step is reflected back with its normal velocity
 // reversed, so no volume leaves a closed region.
 //
@@ -66,7 +84,8 @@
 //
 // Storage: one ParticleStore ("particles2d") for the fluid, dummy, mirror and buffer particles
 // of every region; `kind` (0 fluid, 1 dummy, 2 mirror ghost, 3 buffer) tells them apart and
-// pairs of different regions are masked out.
+// pairs of different regions are masked out. Repellent particles are fixed and take part in no
+// SPH sum: they are kept per region in their own cell list (RepellentLine), not in the store.
 #include <memory>
 #include <optional>
 #include <string>
@@ -94,6 +113,7 @@ struct InitialWater2D {
 enum class WallKind {
   dummy,      ///< layers of dummy particles outside the wall (Adami, Hu & Adams 2012)
   mirror,     ///< ghost images of the fluid, plane symmetry at edges and point symmetry at corners
+  repellent,  ///< one line of boundary particles on the wall exerting a short-range force (Monaghan & Kos 1999)
 };
 
 struct WallSetup {
@@ -166,6 +186,7 @@ class RegionModel final : public sim::Model {
     FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, inv_lbar, gx, gy, one_sided, shore, kind, region;  // hot
     FieldId m, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, speed;  // cold
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
+    FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
   };
   const Fields& fields() const noexcept { return f_; }
 
@@ -183,6 +204,7 @@ class RegionModel final : public sim::Model {
   void regenerate_mirror_ghosts(real range);
   void remap_ghost_parents();
   void refresh_mirror_ghosts(bool derived);
+  void pass_repellent_walls();
   void summation_depth();
   void predict(real dt);
   void correct(real dt);
@@ -227,7 +249,17 @@ class RegionModel final : public sim::Model {
   real min_split_volume_ = 0;
   std::vector<std::vector<bool>> mirror_walls_;  ///< per region, per wall: mirror ghosts?
   std::vector<bool> region_has_mirror_;
-  bool has_mirror_ = false;
+  /// Repellent particles of one region: fixed points on the wall, binned once in a dense grid
+  /// of cells `cell` wide (CSR: points of cell k are [cell_start[k], cell_start[k + 1])).
+  struct RepellentLine {
+    std::vector<real> x, y, nx, ny, length;  ///< position, normal into the water, part length db
+    real h_w = 0, c2 = 0;                    ///< barrier: smoothing length and fixed scale c^2
+    real x0 = 0, y0 = 0, cell = 1;
+    std::int64_t columns = 0, rows = 0;
+    std::vector<std::uint32_t> cell_start;
+  };
+  std::vector<RepellentLine> repellent_;  ///< per region (empty: no repellent wall)
+  bool has_mirror_ = false, has_repellent_ = false;
   std::size_t fluid_count_ = 0, split_count_ = 0;
   std::vector<OpenSegment> segments_;
 };
