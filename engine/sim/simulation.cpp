@@ -467,6 +467,15 @@ Simulation::Simulation(const io::CaseFile& case_file) : case_file_(case_file) {
   case_name_ = root.table("case").string("name");
   if (case_name_.empty() || case_name_.find('/') != std::string::npos)
     root.table("case").fail("name", "must be a non-empty name without '/'");
+  // Boundary names name their output files (probes/boundary_<name>.csv): one per case.
+  std::vector<std::string> boundary_names;
+  for (const char* owner : {"reach", "region"})
+    for (const io::Params& table : root.table_array(owner))
+      for (const io::Params& b : table.table_array("boundary")) {
+        if (std::find(boundary_names.begin(), boundary_names.end(), b.string("name")) != boundary_names.end())
+          b.fail("name", "another open boundary is already named '" + b.string("name") + "'");
+        boundary_names.push_back(b.string("name"));
+      }
   if (auto reaches = build_reach_model(root)) models_.push_back(std::move(reaches));
   if (auto regions = build_region_model(root)) models_.push_back(std::move(regions));
   if (models_.empty()) root.fail("", "the case has no model: add at least one [[reach]] or [[region]]");

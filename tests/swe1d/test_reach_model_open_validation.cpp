@@ -163,3 +163,45 @@ TEST_CASE("H11 hydrograph routing: peak discharge and its time at 50 000 ft agai
   CHECK(std::abs(t_error) <= 0.02);
   CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-6);
 }
+
+TEST_CASE("rating-curve outflow and supercritical inflow reach their closed-form states") {
+  // The uniform-flow channel with its outlet given as a rating table (Manning's Q(level) of
+  // the trapezoid at the outlet, whose invert is at 0 m) instead of normal_depth.
+  std::string rating = "reach[0].boundary[1].rating=[";
+  for (int k = 0; k <= 60; ++k) {
+    const double d = 0.05 * k, A = (10 + 2 * d) * d, P = 10 + 2 * d * std::sqrt(5.0);
+    const double Q = d > 0 ? A * std::pow(A / P, 2.0 / 3.0) * std::sqrt(1e-3) / 0.03 : 0;
+    rating += (k ? ", [" : "[") + std::to_string(d) + ", " + std::to_string(Q) + "]";
+  }
+  rating += "]";
+  const auto run = run_case("uniform_flow_1d", {"reach[0].boundary[1].kind=rating", rating});
+  const double normal = testing::normal_depth_trapezoid(20, 10, 2, 0.03, 1e-3);
+  double worst = 0;
+  for (double s = 200; s <= 1800; s += 5)
+    worst = std::max(worst, std::abs(run.model().sample({"channel", s, 0, 0})[0] - normal) / normal);
+  std::printf("rating-curve outlet (61-point Manning table): max |d - d_n| / d_n = %.3f %% over the middle 80 %%\n",
+              100 * worst);
+  CHECK(worst <= 0.005);
+
+  // Supercritical inflow (d = 0.3 m, q = 1.2 m^2/s, Froude 2.3) into the bump channel without
+  // its bump, from 0.3 m of still water; the outlet's stage (0.3 m) holds only while the
+  // outflow is subcritical. The state must become the inflow state everywhere (no
+  // characteristic comes back to change it).
+  const auto fast = run_case("bump_1d",
+                             {"reach[0].boundary[0].kind=supercritical_inflow", "reach[0].boundary[0].discharge=1.2",
+                              "reach[0].boundary[0].depth=0.3", "reach[0].boundary[1].depth=0.3",
+                              "reach[0].bed_feature[0].height=0.0", "reach[0].initial[0].level=0.3", "time.end=60"},
+                             "case.toml");
+  double worst_d = 0, worst_q = 0;
+  for (double s = 1; s <= 24; s += 0.25) {
+    const auto v = fast.model().sample({"channel", s, 0, 0});
+    worst_d = std::max(worst_d, std::abs(v[0] - 0.3) / 0.3);
+    worst_q = std::max(worst_q, std::abs(v[4] - 1.2) / 1.2);
+  }
+  std::printf("supercritical inflow (d = 0.3 m, q = 1.2 m^2/s) on a flat bed, t = 60 s: max |d - 0.3| / 0.3 = %.1e, "
+              "max |q - 1.2| / 1.2 = %.1e, volume closure %.1e\n",
+              worst_d, worst_q, fast.summary.worst_relative_closure);
+  CHECK(worst_d <= 0.01);
+  CHECK(worst_q <= 0.01);
+  CHECK(std::abs(fast.summary.worst_relative_closure) <= 1e-6);
+}
