@@ -1198,6 +1198,8 @@ real RegionModel::stable_dt(real cfl) const {
       tbb::blocked_range<std::size_t>(0, n, 4096), std::numeric_limits<real>::infinity(),
       [&](const tbb::blocked_range<std::size_t>& range, real dt) {
         for (std::size_t i = range.begin(); i != range.end(); ++i) {
+          // Buffer particles bring the boundary's speed to the water next to them: they count too.
+          if (kind[i] == buffer_kind) dt = std::min(dt, cfl * h[i] / (std::hypot(u[i], v[i]) + c[i] + 1e-300));
           if (kind[i] != fluid_kind) continue;
           dt = std::min(dt, cfl * h[i] / (std::hypot(u[i], v[i]) + c[i] + 1e-300));
           // Positivity (Chang, Chang & Garcia 2021): depth may shrink by at most half in a step.

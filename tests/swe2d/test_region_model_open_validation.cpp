@@ -39,8 +39,8 @@ std::vector<std::vector<double>> read_columns(const std::filesystem::path& file)
   return columns;
 }
 
-/// Section-mean depth at x over time (five gauges across), smoothed over 10 s: the mean over
-/// the width filters the particles' transverse sloshing.
+/// Section-mean depth at x over time (five gauges across): the mean over the width filters
+/// the particles' transverse sloshing.
 std::pair<std::vector<double>, std::vector<double>> section_depth(const std::filesystem::path& out, int x) {
   std::vector<double> t, d;
   for (int y : {1, 3, 5, 7, 9}) {
@@ -51,15 +51,35 @@ std::pair<std::vector<double>, std::vector<double>> section_depth(const std::fil
     }
     for (std::size_t k = 0; k < t.size() && k < g[1].size(); ++k) d[k] += g[1][k] / 5;
   }
-  std::vector<double> smooth(t.size(), 0);
+  return {t, d};
+}
+
+/// v(t) at the times `at`, linear between samples (the runs sample at their own steps).
+std::vector<double> resample(const std::vector<double>& t, const std::vector<double>& v, const std::vector<double>& at) {
+  std::vector<double> out(at.size(), v.back());
+  for (std::size_t k = 0; k < at.size(); ++k) {
+    const auto after = std::lower_bound(t.begin(), t.end(), at[k]);
+    if (after == t.begin()) out[k] = v.front();
+    else if (after != t.end()) {
+      const std::size_t j = static_cast<std::size_t>(after - t.begin());
+      const double w = (at[k] - t[j - 1]) / (t[j] - t[j - 1]);
+      out[k] = (1 - w) * v[j - 1] + w * v[j];
+    }
+  }
+  return out;
+}
+
+/// Running mean over +-5 s on one time grid (both runs get the very same window).
+std::vector<double> smoothed(const std::vector<double>& t, const std::vector<double>& v) {
+  std::vector<double> out(t.size(), 0);
   for (std::size_t k = 0; k < t.size(); ++k) {
     double sum = 0;
     int n = 0;
     for (std::size_t j = 0; j < t.size(); ++j)
-      if (std::abs(t[j] - t[k]) <= 5) sum += d[j], ++n;
-    smooth[k] = sum / n;
+      if (std::abs(t[j] - t[k]) <= 5) sum += v[j], ++n;
+    out[k] = sum / n;
   }
-  return {t, smooth};
+  return out;
 }
 
 double mean_between(const std::vector<double>& t, const std::vector<double>& v, double a, double b) {
@@ -90,34 +110,83 @@ TEST_CASE("2D channel: uniform across the width, and a pulse leaves without refl
               100 * (mean - normal) / normal, 100 * spread);
   CHECK(spread <= 0.01);
 
-  // The pulse: section-mean depth against the long channel's, each from its own level before
-  // the pulse (250-300 s); the difference is what the outlet sent back.
+  // The pulse: section-mean depth against the long channel's (resampled to the same times, then
+  // both smoothed over 10 s alike), each from its own level before the pulse (250-300 s); the
+  // difference is what the outlet sent back.
   double worst = 0;
   for (int x : {50, 100, 150}) {
-    const auto [t, d] = section_depth(run.out_dir, x);
-    const auto [tr, dr] = section_depth(reference.out_dir, x);
-    const double base = mean_between(t, d, 250, 300), base_r = mean_between(tr, dr, 250, 300);
+    const auto [t, raw] = section_depth(run.out_dir, x);
+    const auto [tr, raw_r] = section_depth(reference.out_dir, x);
+    const std::vector<double> d = smoothed(t, raw), dr = smoothed(t, resample(tr, raw_r, t));
+    const double base = mean_between(t, d, 250, 300), base_r = mean_between(t, dr, 250, 300);
     double amplitude = 0, reflected = 0;
     for (std::size_t k = 0; k < t.size(); ++k) {
       if (t[k] < 300) continue;
-      // The reference at the same time (the runs sample at their own steps).
-      const auto after = std::lower_bound(tr.begin(), tr.end(), t[k]);
-      if (after == tr.begin() || after == tr.end()) continue;
-      const std::size_t j = static_cast<std::size_t>(after - tr.begin());
-      const double w = (t[k] - tr[j - 1]) / (tr[j] - tr[j - 1]);
-      const double r = (1 - w) * dr[j - 1] + w * dr[j] - base_r;
-      amplitude = std::max(amplitude, r);
-      reflected = std::max(reflected, std::abs((d[k] - base) - r));
+      amplitude = std::max(amplitude, dr[k] - base_r);
+      reflected = std::max(reflected, std::abs((d[k] - base) - (dr[k] - base_r)));
     }
     std::printf("  x = %3d m: pulse amplitude %.4f m, largest difference from the long channel %.4f m (%.1f %%)\n", x,
                 amplitude, reflected, 100 * reflected / amplitude);
     worst = std::max(worst, reflected / amplitude);
   }
   CHECK(worst <= 0.05);
+  // What two runs of the same channel differ by when nothing but the step differs (CFL 0.75):
+  // the chaotic particle noise this measurement cannot see below (printed, not checked).
+  const auto twin = run_case("channel_2d", {"time.cfl=0.75"});
+  for (int x : {50, 100, 150}) {
+    const auto [t, raw] = section_depth(run.out_dir, x);
+    const auto [tt, raw_t] = section_depth(twin.out_dir, x);
+    const std::vector<double> d = smoothed(t, raw), dt = smoothed(t, resample(tt, raw_t, t));
+    const double base = mean_between(t, d, 250, 300), base_t = mean_between(t, dt, 250, 300);
+    double amplitude = 0, noise = 0;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      if (t[k] < 300) continue;
+      amplitude = std::max(amplitude, d[k] - base);
+      noise = std::max(noise, std::abs((d[k] - base) - (dt[k] - base_t)));
+    }
+    std::printf("  x = %3d m: noise floor (the same channel at CFL 0.75) %.4f m (%.1f %% of the amplitude)\n", x, noise,
+                100 * noise / amplitude);
+  }
 
   const sim::BoundaryTotals totals = run.model().boundary_totals();
   std::printf("  inflow %.1f m^3, outflow %.1f m^3, volume closure %.1e\n", totals.inflow, totals.outflow,
               run.summary.worst_relative_closure);
   CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-6);
   CHECK(std::abs(reference.summary.worst_relative_closure) <= 1e-6);
+}
+
+TEST_CASE("2D stage outflow and supercritical inflow reach their closed-form states") {
+  // The channel with its outlet held at the normal depth (stage) instead of normal_depth.
+  const double normal = std::pow(1.0 * 0.03 / std::sqrt(1e-3), 0.6);
+  const auto stage = run_case("channel_2d", {"time.end=200", "region[0].boundary[1].kind=stage",
+                                             "region[0].boundary[1].depth=" + std::to_string(normal)});
+  double worst = 0;
+  for (double x = 20; x <= 180; x += 5)
+    for (double y : {2.0, 5.0, 8.0})
+      worst = std::max(worst, std::abs(stage.model().sample({"channel", 0, x, y})[0] - normal) / normal);
+  std::printf("2D stage outlet at the normal depth, t = 200 s: max |d - d_n| / d_n = %.2f %% (x = 20-180 m)\n",
+              100 * worst);
+  CHECK(worst <= 0.015);
+
+  // Supercritical flow (d = 0.5 m, U = 4 m/s, Froude 1.8) on a flat frictionless bed: the
+  // inflow gives both depth and discharge; the outlet's stage (0.3 m) must give way, since
+  // both characteristics leave there. Imposed, it would draw the water down.
+  const auto fast = run_case(
+      "channel_2d", {"time.end=60", "region[0].manning=0", "region[0].bed_slope=[0.0, 0.0]",
+                     "region[0].initial[0].depth=0.5", "region[0].initial[0].velocity=[4.0, 0.0]",
+                     "region[0].boundary[0].kind=supercritical_inflow", "region[0].boundary[0].hydrograph=[[0.0, 20.0]]",
+                     "region[0].boundary[0].depth=0.5", "region[0].boundary[1].kind=stage", "region[0].boundary[1].depth=0.3"});
+  double worst_d = 0, worst_u = 0;
+  for (double x = 5; x <= 195; x += 5)
+    for (double y : {2.0, 5.0, 8.0}) {
+      const auto v = fast.model().sample({"channel", 0, x, y});
+      worst_d = std::max(worst_d, std::abs(v[0] - 0.5) / 0.5);
+      worst_u = std::max(worst_u, std::abs(v[2] - 4.0) / 4.0);
+    }
+  std::printf("2D supercritical flow (d = 0.5 m, U = 4 m/s) through a stage outlet, t = 60 s: max |d - 0.5| / 0.5 = %.2e, "
+              "max |u - 4| / 4 = %.2e, volume closure %.1e\n",
+              worst_d, worst_u, fast.summary.worst_relative_closure);
+  CHECK(worst_d <= 0.01);
+  CHECK(worst_u <= 0.01);
+  CHECK(std::abs(fast.summary.worst_relative_closure) <= 1e-6);
 }
