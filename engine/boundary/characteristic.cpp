@@ -33,8 +33,8 @@ real upper_bracket(F&& f, real start) {
 
 }  // namespace
 
-Section Section::unit_width() {
-  return {[](real d) { return d; }, [](real) { return real(1); }, [](real d) { return d; }};
+Section Section::wide(real width) {
+  return {[width](real d) { return width * d; }, [width](real) { return width; }, [](real d) { return d; }};
 }
 
 real riemann_function(const Section& section, real depth, real g) {

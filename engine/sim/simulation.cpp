@@ -359,13 +359,10 @@ std::unique_ptr<swe2d::RegionModel> build_region_model(const io::Params& root) {
         if (other.edge == edge) b.fail("edge", "edge " + std::to_string(edge) + " already has a boundary");
       // The bed's fall across the edge, outwards (normal_depth's default slope).
       const geometry::Edge& e = edges[edge];
-      const real length = e.length();
-      const geometry::Point t{(e.b[0] - e.a[0]) / length, (e.b[1] - e.a[1]) / length};
       const geometry::Point mid{0.5 * (e.a[0] + e.b[0]), 0.5 * (e.a[1] + e.b[1])};
-      geometry::Point out{-t[1], t[0]};
-      if (setup.domain->contains({mid[0] + 1e-6 * length * out[0], mid[1] + 1e-6 * length * out[1]})) out = {t[1], -t[0]};
+      const geometry::Point in = setup.domain->nearest_wall(mid).normal;  // into the water
       const real step = setup.spacing;
-      const real fall = (setup.bed->elevation(mid[0] - step * out[0], mid[1] - step * out[1]) - setup.bed->elevation(mid[0], mid[1])) / step;
+      const real fall = (setup.bed->elevation(mid[0] + step * in[0], mid[1] + step * in[1]) - setup.bed->elevation(mid[0], mid[1])) / step;
       setup.open_edges.push_back({edge, boundary_condition_from(b, setup.manning, fall)});
     }
     setups.push_back(std::move(setup));

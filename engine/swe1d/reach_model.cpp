@@ -953,7 +953,7 @@ int ReachModel::open_end_of(std::size_t i) const noexcept {
   return -1;
 }
 
-void ReachModel::set_boundary_state(OpenEnd& end, real time) const {
+void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const {
   const std::size_t r = end.reach;
   const Reach& reach = *reaches_[r].reach;
   const StationSeries& sections = reach.sections();
@@ -985,15 +985,7 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time) const {
                                   [&sections, blend](real e) { return std::max(sections.top_width(blend, e), real(1e-12)); },
                                   [&sections, blend](real e) { return sections.hydraulic_radius(blend, e); }};
   const real zb = reach.bed(blend, s_end);
-  const boundary::BoundaryCondition& bc = *end.condition;
-  const real dt = time - end.state_time;
-  const boundary::State b =
-      bc.kind == boundary::Kind::free && bc.relaxation_time > 0 && wet
-          ? bc.absorbing_state(section, interior, dt, end.r_minus_mean, config_.gravity)
-      : bc.kind == boundary::Kind::normal_depth && wet
-          ? bc.normal_depth_state(section, interior, dt, end.r_minus_mean, config_.gravity)
-          : bc.state(time, section, zb, interior, config_.gravity);
-  end.state_time = time;
+  const boundary::State b = end.condition->state(time, elapsed, section, zb, interior, config_.gravity, end.memory);
   end.depth = b.depth;
   end.area = b.depth > 0 ? sections.area(blend, b.depth) : 0;
   end.velocity = -inward * b.normal_velocity;
@@ -1021,13 +1013,17 @@ void ReachModel::apply_boundary_states() {
 
 void ReachModel::update_open_boundaries(real time) {
   if (open_ends_.empty()) return;
-  for (OpenEnd& end : open_ends_) set_boundary_state(end, time);
+  std::vector<real> elapsed(open_ends_.size());
+  for (std::size_t e = 0; e < open_ends_.size(); ++e) {
+    elapsed[e] = time - open_ends_[e].time;
+    open_ends_[e].time = time;
+    set_boundary_state(open_ends_[e], time, elapsed[e]);
+  }
   const std::size_t n = store_.size();
-  real* role = store_.data(f_.role);
-  const real *sg = store_.data(f_.sg), *m = store_.data(f_.m);
-  // Per end: its buffer particles, and the outermost one's distance beyond the end (-1: none).
-  std::vector<std::vector<ParticleIndex>> buffers(open_ends_.size());
-  std::vector<real> outermost(open_ends_.size(), -1);
+  real *role = store_.data(f_.role), *sg = store_.data(f_.sg);
+  const real* m = store_.data(f_.m);
+  // Per end: its buffer particles with their distance beyond the end (-1: crossed inside).
+  std::vector<std::vector<std::pair<real, ParticleIndex>>> lanes(open_ends_.size());
   for (std::size_t i = 0; i < n; ++i) {
     if (store_.is_marked(i)) continue;
     const std::size_t r = reach_of(i);
@@ -1038,103 +1034,72 @@ void ReachModel::update_open_boundaries(real time) {
       role[i] = 1;  // water that crossed an open end leaves the reach here
       open_ends_[static_cast<std::size_t>(e)].outflow += m[i];
     }
-    // A buffer particle inside the reach: water from the nearer end.
-    const int from = e >= 0 ? e : end_index_[r][s < 0.5 * length ? 0 : 1];
-    if (from < 0) continue;
-    OpenEnd& end = open_ends_[static_cast<std::size_t>(from)];
-    if (end.condition->imposes_inflow()) {  // the conveyor decides (run_conveyor)
-      buffers[static_cast<std::size_t>(from)].push_back(static_cast<ParticleIndex>(i));
-      continue;
-    }
-    if (e < 0) {
-      role[i] = 0;
-      end.inflow += m[i];
-      continue;
-    }
-    const real beyond = end.upstream ? -s : s - length;
-    if (beyond > end.buffer_depth || !(end.area > 0)) store_.mark_for_removal(i);
-    else outermost[static_cast<std::size_t>(e)] = std::max(outermost[static_cast<std::size_t>(e)], beyond);
+    // A buffer particle inside the reach came from the nearer end.
+    const int lane = e >= 0 ? e : end_index_[r][s < 0.5 * length ? 0 : 1];
+    if (lane < 0) continue;
+    const real beyond = e < 0 ? -1 : open_ends_[static_cast<std::size_t>(e)].upstream ? -s : s - length;
+    lanes[static_cast<std::size_t>(lane)].emplace_back(beyond, static_cast<ParticleIndex>(i));
   }
   for (std::size_t e = 0; e < open_ends_.size(); ++e) {
     OpenEnd& end = open_ends_[e];
-    if (end.condition->imposes_inflow()) {
-      run_conveyor(end, buffers[e], time);
-      continue;
-    }
-    // Stage, rating, free: where the boundary velocity points into the reach, or the buffer is
-    // empty, new buffer particles one spacing apart fill it up to its depth (each A_b x spacing).
     const ReachSetup& setup = reaches_[end.reach];
+    const real length = setup.reach->length(), spacing = setup.spacing;
+    std::vector<std::pair<real, ParticleIndex>>& lane = lanes[e];
+    std::sort(lane.begin(), lane.end());
+    std::vector<real> beyond(lane.size());
+    for (std::size_t k = 0; k < lane.size(); ++k) beyond[k] = lane[k].first;
     const real inward_speed = end.upstream ? end.velocity : -end.velocity;
-    const bool fill = outermost[e] < 0 || inward_speed > 0;
-    if (!(end.area > 0) || !fill) continue;
-    const real spacing = setup.spacing;
-    std::vector<real> beyond;
-    for (real b = outermost[e] < 0 ? 0.5 * spacing : outermost[e] + spacing; b <= end.buffer_depth; b += spacing)
-      beyond.push_back(b);
-    if (beyond.empty()) continue;
-    const std::size_t first = store_.append(beyond.size());
-    const real length = setup.reach->length();
-    for (std::size_t k = 0; k < beyond.size(); ++k) {
-      const std::size_t i = first + k;
-      const real s = end.upstream ? -beyond[k] : length + beyond[k];
-      store_.data(f_.sg)[i] = offset_[end.reach] + s;
-      store_.data(f_.m)[i] = end.area * spacing;
-      store_.data(f_.reach)[i] = static_cast<real>(end.reach);
-      store_.data(f_.role)[i] = 1;
-      store_.data(f_.manning)[i] = setup.manning;
+    const bool conveyor = end.condition->imposes_inflow();
+    boundary::Conveyor::Plan plan;
+    real volume = end.area * spacing;
+    if (conveyor) {
+      plan = end.conveyor.advance(beyond, end.area, inward_speed, elapsed[e], end.buffer_depth, spacing);
+      volume = end.conveyor.particle_volume();
+    } else {
+      // Stage, rating, free: buffer that crossed in enters, buffer beyond the strip goes; where
+      // the boundary velocity points inwards, or the buffer is empty, it is filled up.
+      while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
+      if (end.area > 0)
+        while (plan.entered + plan.kept < lane.size() && beyond[plan.entered + plan.kept] <= end.buffer_depth) {
+          plan.positions.push_back(beyond[plan.entered + plan.kept]);
+          ++plan.kept;
+        }
+      if (end.area > 0 && (plan.kept == 0 || inward_speed > 0))
+        for (real b : boundary::buffer_fill(plan.kept ? plan.positions.back() : -1, spacing, end.buffer_depth))
+          plan.positions.push_back(b);
     }
-  }
-  apply_boundary_states();
-}
-
-void ReachModel::run_conveyor(OpenEnd& end, std::vector<ParticleIndex>& buffer, real time) {
-  const ReachSetup& setup = reaches_[end.reach];
-  const real length = setup.reach->length();
-  real* sg = store_.data(f_.sg);
-  const real* m = store_.data(f_.m);
-  real* role = store_.data(f_.role);
-  auto beyond_of = [&](ParticleIndex i) {
-    const real s = sg[i] - offset_[end.reach];
-    return end.upstream ? -s : s - length;
-  };
-  if (!(end.conveyor_volume > 0)) end.conveyor_volume = std::max(end.area, real(1e-12)) * setup.spacing;
-  // The buffer moved with the last step's flux: advance the phase by that volume.
-  end.phase += end.last_flux * (time - end.last_time) / end.conveyor_volume;
-  end.last_time = time;
-  std::sort(buffer.begin(), buffer.end(), [&](ParticleIndex a, ParticleIndex b) { return beyond_of(a) < beyond_of(b); });
-  std::size_t entered = 0;
-  for (; entered < buffer.size() && (end.phase >= 1 || beyond_of(buffer[entered]) < 0); ++entered) {
-    const ParticleIndex i = buffer[entered];
-    role[i] = 0;  // crosses the end: water, counted at the line
-    end.inflow += m[i];
-    if (beyond_of(i) >= 0) {  // kinematics left it a hair short of the line
-      const real inside = 1e-6 * setup.spacing;
-      sg[i] = offset_[end.reach] + (end.upstream ? inside : length - inside);
+    for (std::size_t k = 0; k < plan.entered; ++k) {
+      const ParticleIndex i = lane[k].second;
+      role[i] = 0;  // crosses the end: water, counted at the line
+      end.inflow += m[i];
+      if (lane[k].first >= 0) {  // a conveyor's kinematics left it a hair short of the line
+        const real inside = 1e-6 * spacing;
+        sg[i] = offset_[end.reach] + (end.upstream ? inside : length - inside);
+      }
     }
-    end.phase = std::max(end.phase - 1, real(0));
-  }
-  end.phase = std::min(end.phase, real(1));
-  const bool flowing = end.area > 0 && (end.upstream ? end.velocity : -end.velocity) > 0;
-  end.last_flux = flowing ? end.area * std::abs(end.velocity) : 0;
-  std::size_t wanted = 0;
-  real spacing = 0;
-  if (flowing) {
-    spacing = end.conveyor_volume / end.area;
-    wanted = static_cast<std::size_t>(std::ceil(end.buffer_depth / spacing)) + 1;
-  }
-  const std::size_t kept = buffer.size() - entered;
-  for (std::size_t k = wanted; k < kept; ++k) store_.mark_for_removal(buffer[entered + k]);
-  const std::size_t first = wanted > kept ? store_.append(wanted - kept) : store_.size();
-  sg = store_.data(f_.sg);
-  for (std::size_t k = 0; k < wanted; ++k) {
-    const std::size_t i = k < kept ? buffer[entered + k] : first + (k - kept);
-    const real beyond = (static_cast<real>(k) + 1 - end.phase) * spacing;
-    sg[i] = offset_[end.reach] + (end.upstream ? -beyond : length + beyond);
-    if (k >= kept) {
-      store_.data(f_.m)[i] = end.conveyor_volume;
-      store_.data(f_.reach)[i] = static_cast<real>(end.reach);
-      store_.data(f_.role)[i] = 1;
-      store_.data(f_.manning)[i] = setup.manning;
+    for (std::size_t k = plan.entered + plan.kept; k < lane.size(); ++k) store_.mark_for_removal(lane[k].second);
+    const std::size_t created = plan.positions.size() - plan.kept;
+    const std::size_t first = created ? store_.append(created) : store_.size();
+    role = store_.data(f_.role);
+    sg = store_.data(f_.sg);
+    m = store_.data(f_.m);
+    real *u = store_.data(f_.u), *A = store_.data(f_.A), *h = store_.data(f_.h);
+    for (std::size_t k = 0; k < plan.positions.size(); ++k) {
+      const bool fresh = k >= plan.kept;
+      const std::size_t i = fresh ? first + (k - plan.kept) : lane[plan.entered + k].second;
+      if (fresh) {
+        store_.data(f_.m)[i] = volume;
+        store_.data(f_.reach)[i] = static_cast<real>(end.reach);
+        role[i] = 1;
+        store_.data(f_.manning)[i] = setup.manning;
+        store_.data(f_.inv_l)[i] = 1;
+        store_.data(f_.inv_lbar)[i] = 1;
+      }
+      if (fresh || conveyor)  // conveyors re-lay their particles; other lanes keep them where they moved
+        sg[i] = offset_[end.reach] + (end.upstream ? -plan.positions[k] : length + plan.positions[k]);
+      u[i] = end.velocity;
+      A[i] = end.area;
+      h[i] = std::min(std::max(config_.h_factor * m[i] / end.area, h_floor_[end.reach]), h_cap_);
     }
   }
 }

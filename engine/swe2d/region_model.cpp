@@ -292,26 +292,17 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
       seg.region = r;
       seg.edge = open.edge;
       seg.condition = &open.condition;
-      seg.per_width = open.condition;
       seg.start = e.a;
       seg.length = e.length();
       seg.tangent = {(e.b[0] - e.a[0]) / seg.length, (e.b[1] - e.a[1]) / seg.length};
-      // Outward: the normal whose side of the edge's midpoint is not water.
-      const geometry::Point mid{0.5 * (e.a[0] + e.b[0]), 0.5 * (e.a[1] + e.b[1])};
-      const geometry::Point left{-seg.tangent[1], seg.tangent[0]};
-      const real probe = 1e-6 * seg.length;
-      const bool left_is_water = regions_[r].domain->contains({mid[0] + probe * left[0], mid[1] + probe * left[1]});
-      seg.outward = left_is_water ? geometry::Point{-left[0], -left[1]} : left;
+      // Outward: against the wall normal, which points into the water.
+      const auto hit = regions_[r].domain->nearest_wall({0.5 * (e.a[0] + e.b[0]), 0.5 * (e.a[1] + e.b[1])});
+      seg.outward = {-hit.normal[0], -hit.normal[1]};
       seg.columns = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(seg.length / regions_[r].spacing)));
       seg.column_width = seg.length / static_cast<real>(seg.columns);
-      for (auto* v : {&seg.depth, &seg.normal_velocity, &seg.tangential_velocity, &seg.volume, &seg.last_flux})
-        v->assign(seg.columns, 0);
-      seg.phase.assign(seg.columns, 0.5);
-      seg.r_minus_mean.assign(seg.columns, -std::numeric_limits<real>::infinity());
-      if (seg.condition->kind == boundary::Kind::rating) {
-        // A rating gives the edge's whole discharge: per unit width it is Q / length.
-        seg.per_width.rating_scale = 1 / seg.length;
-      }
+      for (auto* v : {&seg.depth, &seg.normal_velocity, &seg.tangential_velocity}) v->assign(seg.columns, 0);
+      seg.conveyors.resize(seg.columns);
+      seg.memory.resize(seg.columns);
       segments_.push_back(std::move(seg));
     }
   }
@@ -1401,12 +1392,17 @@ bool RegionModel::crossed_open_edge(std::size_t region, geometry::Point p) const
   return segment_at(region, p, along, beyond) >= 0;
 }
 
-void RegionModel::set_segment_state(OpenSegment& seg, real time) const {
+void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) const {
   const RegionSetup& setup = regions_[seg.region];
   const real g = config_.gravity;
   const real h_nominal = config_.h_factor * setup.spacing;
-  const boundary::Section width = boundary::Section::unit_width();
-  std::vector<real> r_plus(seg.columns, 0), tangential(seg.columns, 0), interior_depth(seg.columns, 0);
+  // A column sees the edge as a wide rectangle (friction on the bed only, R = d), so a rating
+  // or a normal depth gives the edge's whole discharge and each column its share by width.
+  const boundary::Section section = boundary::Section::wide(seg.length);
+  using K = boundary::Kind;
+  const K kind = seg.condition->kind;
+  std::vector<boundary::State> interior(seg.columns);
+  std::vector<real> tangential(seg.columns, 0);
   std::vector<std::uint8_t> wet(seg.columns, 0);
   real h_near = h_nominal;
   for (std::size_t k = 0; k < seg.columns; ++k) {
@@ -1419,85 +1415,50 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time) const {
     wet[k] = f.weight > 0.3;
     if (!wet[k]) continue;
     h_near = std::max(h_near, f.h_max);
-    interior_depth[k] = f.d;
-    const real un = f.u * seg.outward[0] + f.v * seg.outward[1];
+    interior[k] = {f.d, f.u * seg.outward[0] + f.v * seg.outward[1]};
     tangential[k] = f.u * seg.tangent[0] + f.v * seg.tangent[1];
-    r_plus[k] = un + boundary::riemann_function(width, f.d, g);
   }
-  using K = boundary::Kind;
-  const K kind = seg.condition->kind;
   if (kind == K::discharge) {
+    // One inflow speed for the whole edge: the discharge spread by depth (characteristic.hpp).
     const real speed = boundary::segment_inflow_speed(
-        seg.condition->discharge(time), [&](std::size_t k) { return r_plus[k]; },
-        [&](std::size_t) { return seg.column_width; }, seg.columns, g,
-        [&](std::size_t k, real d) { seg.depth[k] = d; });
+        seg.condition->discharge(time),
+        [&](std::size_t k) { return boundary::outgoing_invariant(section, interior[k], g); },
+        [&](std::size_t) { return seg.column_width; }, seg.columns, g, [&](std::size_t k, real d) { seg.depth[k] = d; });
     for (std::size_t k = 0; k < seg.columns; ++k) {
       seg.normal_velocity[k] = -speed;
-      seg.tangential_velocity[k] = 0;
-    }
-  } else if (kind == K::supercritical_inflow) {
-    const real d = seg.condition->depth(time);
-    for (std::size_t k = 0; k < seg.columns; ++k) {
-      seg.depth[k] = d;
-      seg.normal_velocity[k] = d > 0 ? -seg.condition->discharge(time) / (d * seg.length) : 0;
       seg.tangential_velocity[k] = 0;
     }
   } else {
     for (std::size_t k = 0; k < seg.columns; ++k) {
       const real a = (static_cast<real>(k) + 0.5) * seg.column_width;
       const real zb = setup.bed->elevation(seg.start[0] + a * seg.tangent[0], seg.start[1] + a * seg.tangent[1]);
-      const boundary::State interior{interior_depth[k], r_plus[k] - boundary::riemann_function(width, interior_depth[k], g)};
-      boundary::State b{0, 0};
-      if (kind == K::free && seg.condition->relaxation_time > 0 && wet[k])
-        b = seg.per_width.absorbing_state(width, interior, time - seg.state_time, seg.r_minus_mean[k], g);
-      else if (kind == K::normal_depth && wet[k])
-        b = seg.per_width.normal_depth_state(width, interior, time - seg.state_time, seg.r_minus_mean[k], g);
-      else if (wet[k] || kind == K::stage)
-        b = seg.per_width.state(time, width, zb, interior, g);
+      // A dry column lets nothing out; a stage or an inflow fills it.
+      const bool active = wet[k] || kind == K::stage || kind == K::supercritical_inflow;
+      const boundary::State b =
+          active ? seg.condition->state(time, elapsed, section, zb, interior[k], g, seg.memory[k]) : boundary::State{};
       seg.depth[k] = b.depth;
       seg.normal_velocity[k] = b.normal_velocity;
       seg.tangential_velocity[k] = b.normal_velocity > 0 ? tangential[k] : 0;  // inflow enters straight
     }
   }
   seg.buffer_depth = std::min(2 * std::max(h_near, h_nominal) + setup.spacing, 2 * h_cap_ + 2 * setup.spacing);
-  seg.state_time = time;
-}
-
-void RegionModel::apply_segment_states() {
-  const std::size_t n = store_.size();
-  real *x = store_.data(f_.x), *y = store_.data(f_.y), *d = store_.data(f_.d);
-  real *u = store_.data(f_.u), *v = store_.data(f_.v);
-  const real* kind = store_.data(f_.kind);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (kind[i] != buffer_kind || store_.is_marked(i)) continue;
-    real along, beyond;
-    const int k = segment_at(region_of(i), {x[i], y[i]}, along, beyond);
-    if (k < 0) continue;
-    const OpenSegment& seg = segments_[static_cast<std::size_t>(k)];
-    const std::size_t c = std::min(static_cast<std::size_t>(along / seg.column_width), seg.columns - 1);
-    if (!(seg.depth[c] > 0)) {
-      store_.mark_for_removal(i);
-      continue;
-    }
-    d[i] = seg.depth[c];
-    u[i] = seg.normal_velocity[c] * seg.outward[0] + seg.tangential_velocity[c] * seg.tangent[0];
-    v[i] = seg.normal_velocity[c] * seg.outward[1] + seg.tangential_velocity[c] * seg.tangent[1];
-  }
 }
 
 void RegionModel::update_open_boundaries(real time) {
   if (segments_.empty()) return;
-  for (OpenSegment& seg : segments_) set_segment_state(seg, time);
+  std::vector<real> elapsed(segments_.size());
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    elapsed[k] = time - segments_[k].time;
+    segments_[k].time = time;
+    set_segment_state(segments_[k], time, elapsed[k]);
+  }
   const std::size_t n = store_.size();
   real *kind = store_.data(f_.kind), *x = store_.data(f_.x), *y = store_.data(f_.y);
   const real* m = store_.data(f_.m);
-  // Per segment and column: its buffer particles (conveyors) or the outermost one's distance.
-  std::vector<std::vector<std::vector<std::pair<real, ParticleIndex>>>> columns(segments_.size());
-  std::vector<std::vector<real>> outermost(segments_.size());
-  for (std::size_t k = 0; k < segments_.size(); ++k) {
-    columns[k].resize(segments_[k].columns);
-    outermost[k].assign(segments_[k].columns, -1);
-  }
+  // Per segment and column (a lane): its buffer particles with their distance beyond the
+  // edge (-1: crossed inside).
+  std::vector<std::vector<std::vector<std::pair<real, ParticleIndex>>>> lanes(segments_.size());
+  for (std::size_t k = 0; k < segments_.size(); ++k) lanes[k].resize(segments_[k].columns);
   auto nearest_segment = [&](std::size_t region, geometry::Point p, real& along) {
     // For a buffer particle that crossed back inside: the segment whose line is nearest.
     int best = -1;
@@ -1523,108 +1484,90 @@ void RegionModel::update_open_boundaries(real time) {
     if (kind[i] == fluid_kind) {
       if (k < 0) continue;
       kind[i] = buffer_kind;  // fluid that crossed an open edge leaves the region here
+      --fluid_count_;
       segments_[static_cast<std::size_t>(k)].outflow += m[i];
     }
-    const bool inside = k < 0;
-    if (inside) {
+    if (k < 0) {
       k = nearest_segment(r, {x[i], y[i]}, along);
-      beyond = 0;
+      beyond = -1;
       if (k < 0) continue;
     }
-    OpenSegment& seg = segments_[static_cast<std::size_t>(k)];
+    const OpenSegment& seg = segments_[static_cast<std::size_t>(k)];
     const std::size_t c = std::min(static_cast<std::size_t>(along / seg.column_width), seg.columns - 1);
-    if (seg.condition->imposes_inflow()) {
-      columns[static_cast<std::size_t>(k)][c].emplace_back(inside ? -1 : beyond, static_cast<ParticleIndex>(i));
-      continue;
-    }
-    if (inside) {
-      kind[i] = fluid_kind;
-      seg.inflow += m[i];
-    } else if (beyond > seg.buffer_depth) {
-      store_.mark_for_removal(i);
-    } else {
-      outermost[static_cast<std::size_t>(k)][c] = std::max(outermost[static_cast<std::size_t>(k)][c], beyond);
-    }
+    lanes[static_cast<std::size_t>(k)][c].emplace_back(beyond, static_cast<ParticleIndex>(i));
   }
   for (std::size_t k = 0; k < segments_.size(); ++k) {
     OpenSegment& seg = segments_[k];
     const RegionSetup& setup = regions_[seg.region];
     const real dx = setup.spacing, w = seg.column_width;
     const bool conveyor = seg.condition->imposes_inflow();
-    const real elapsed = time - seg.last_time;
-    seg.last_time = time;
     for (std::size_t c = 0; c < seg.columns; ++c) {
-      const real d = seg.depth[c], inward_speed = -seg.normal_velocity[c];
-      std::vector<real> place;  // distances beyond the edge of new particles (or re-laid ones)
-      std::vector<std::pair<real, ParticleIndex>>& column = columns[k][c];
-      std::size_t entered = 0;
-      real spacing = dx, volume = d * w * dx;
+      const real d = seg.depth[c], area = d * w, inward_speed = -seg.normal_velocity[c];
+      std::vector<std::pair<real, ParticleIndex>>& lane = lanes[k][c];
+      std::sort(lane.begin(), lane.end());
+      std::vector<real> beyond(lane.size());
+      for (std::size_t j = 0; j < lane.size(); ++j) beyond[j] = lane[j].first;
+      boundary::Conveyor::Plan plan;
+      real volume = area * dx;
       if (conveyor) {
-        // As in 1D: fixed particle volume, phase advanced by the column's inflow volume.
-        if (!(seg.volume[c] > 0)) seg.volume[c] = std::max(d, real(1e-12)) * w * dx;
-        volume = seg.volume[c];
-        seg.phase[c] += seg.last_flux[c] * elapsed / volume;
-        std::sort(column.begin(), column.end());
-        for (; entered < column.size() && (seg.phase[c] >= 1 || column[entered].first < 0); ++entered) {
-          const ParticleIndex i = column[entered].second;
-          kind[i] = fluid_kind;
-          seg.inflow += m[i];
-          if (column[entered].first >= 0) {  // kinematics left it a hair short of the line
-            const real a = (static_cast<real>(c) + 0.5) * w, inside = 1e-6 * dx;
-            x[i] = seg.start[0] + a * seg.tangent[0] - inside * seg.outward[0];
-            y[i] = seg.start[1] + a * seg.tangent[1] - inside * seg.outward[1];
-          }
-          seg.phase[c] = std::max(seg.phase[c] - 1, real(0));
-        }
-        seg.phase[c] = std::min(seg.phase[c], real(1));
-        const bool flowing = d > 0 && inward_speed > 0;
-        seg.last_flux[c] = flowing ? inward_speed * d * w : 0;
-        std::size_t wanted = 0;
-        if (flowing) {
-          spacing = volume / (d * w);
-          wanted = static_cast<std::size_t>(std::ceil(seg.buffer_depth / spacing)) + 1;
-        }
-        const std::size_t kept = column.size() - entered;
-        for (std::size_t j = wanted; j < kept; ++j) store_.mark_for_removal(column[entered + j].second);
-        for (std::size_t j = 0; j < std::min(wanted, kept); ++j) {
-          const ParticleIndex i = column[entered + j].second;
-          const real a = (static_cast<real>(c) + 0.5) * w, b = (static_cast<real>(j) + 1 - seg.phase[c]) * spacing;
-          x[i] = seg.start[0] + a * seg.tangent[0] + b * seg.outward[0];
-          y[i] = seg.start[1] + a * seg.tangent[1] + b * seg.outward[1];
-        }
-        for (std::size_t j = kept; j < wanted; ++j) place.push_back((static_cast<real>(j) + 1 - seg.phase[c]) * spacing);
+        plan = seg.conveyors[c].advance(beyond, area, inward_speed, elapsed[k], seg.buffer_depth, dx);
+        volume = seg.conveyors[c].particle_volume();
       } else {
-        const real out = outermost[k][c];
-        if (d > 0 && (out < 0 || inward_speed > 0))
-          for (real b = out < 0 ? 0.5 * dx : out + dx; b <= seg.buffer_depth; b += dx) place.push_back(b);
+        // Stage, rating, free: as in 1D (buffer_lane.hpp).
+        while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
+        if (d > 0)
+          while (plan.entered + plan.kept < lane.size() && beyond[plan.entered + plan.kept] <= seg.buffer_depth) {
+            plan.positions.push_back(beyond[plan.entered + plan.kept]);
+            ++plan.kept;
+          }
+        if (d > 0 && (plan.kept == 0 || inward_speed > 0))
+          for (real b : boundary::buffer_fill(plan.kept ? plan.positions.back() : -1, dx, seg.buffer_depth))
+            plan.positions.push_back(b);
       }
-      if (place.empty()) continue;
-      const std::size_t first = store_.append(place.size());
+      const real a = (static_cast<real>(c) + 0.5) * w;
+      for (std::size_t j = 0; j < plan.entered; ++j) {
+        const ParticleIndex i = lane[j].second;
+        kind[i] = fluid_kind;  // crosses the edge: fluid, counted at the line
+        ++fluid_count_;
+        seg.inflow += m[i];
+        if (lane[j].first >= 0) {  // a conveyor's kinematics left it a hair short of the line
+          const real inside = 1e-6 * dx;
+          x[i] = seg.start[0] + a * seg.tangent[0] - inside * seg.outward[0];
+          y[i] = seg.start[1] + a * seg.tangent[1] - inside * seg.outward[1];
+        }
+      }
+      for (std::size_t j = plan.entered + plan.kept; j < lane.size(); ++j) store_.mark_for_removal(lane[j].second);
+      const std::size_t created = plan.positions.size() - plan.kept;
+      const std::size_t first = created ? store_.append(created) : store_.size();
       kind = store_.data(f_.kind);
       x = store_.data(f_.x);
       y = store_.data(f_.y);
       m = store_.data(f_.m);
-      for (std::size_t j = 0; j < place.size(); ++j) {
-        const std::size_t i = first + j;
-        const real a = (static_cast<real>(c) + 0.5) * w;
-        x[i] = seg.start[0] + a * seg.tangent[0] + place[j] * seg.outward[0];
-        y[i] = seg.start[1] + a * seg.tangent[1] + place[j] * seg.outward[1];
-        store_.data(f_.m)[i] = volume;
-        store_.data(f_.d)[i] = d;
-        store_.data(f_.V)[i] = volume / d;
-        store_.data(f_.h)[i] = std::min(config_.h_factor * std::sqrt(volume / d), h_cap_);
-        kind[i] = buffer_kind;
-        store_.data(f_.region)[i] = static_cast<real>(seg.region);
-        store_.data(f_.manning)[i] = setup.manning;
-        store_.data(f_.inv_lbar)[i] = 1;
-        store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+      real *depth = store_.data(f_.d), *u = store_.data(f_.u), *v = store_.data(f_.v);
+      const real un = seg.normal_velocity[c], ut = seg.tangential_velocity[c];
+      for (std::size_t j = 0; j < plan.positions.size(); ++j) {
+        const bool fresh = j >= plan.kept;
+        const std::size_t i = fresh ? first + (j - plan.kept) : lane[plan.entered + j].second;
+        if (fresh) {
+          store_.data(f_.m)[i] = volume;
+          store_.data(f_.V)[i] = volume / d;
+          store_.data(f_.h)[i] = std::min(config_.h_factor * std::sqrt(volume / d), h_cap_);
+          kind[i] = buffer_kind;
+          store_.data(f_.region)[i] = static_cast<real>(seg.region);
+          store_.data(f_.manning)[i] = setup.manning;
+          store_.data(f_.inv_lbar)[i] = 1;
+          store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+        }
+        if (fresh || conveyor) {  // conveyors re-lay their particles; other lanes keep them where they moved
+          x[i] = seg.start[0] + a * seg.tangent[0] + plan.positions[j] * seg.outward[0];
+          y[i] = seg.start[1] + a * seg.tangent[1] + plan.positions[j] * seg.outward[1];
+        }
+        depth[i] = d;
+        u[i] = un * seg.outward[0] + ut * seg.tangent[0];
+        v[i] = un * seg.outward[1] + ut * seg.tangent[1];
       }
     }
   }
-  apply_segment_states();
-  fluid_count_ = 0;
-  kind = store_.data(f_.kind);
-  for (std::size_t i = 0; i < store_.size(); ++i) fluid_count_ += kind[i] == fluid_kind && !store_.is_marked(i);
 }
 
 sim::BoundaryTotals RegionModel::boundary_totals() const {

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
 
 #include "sphswe/boundary/boundary_condition.hpp"
 #include "sphswe/boundary/characteristic.hpp"
@@ -147,16 +146,16 @@ TEST_CASE("normal depth, weakly reflective: the rating for slow changes, absorbi
   normal.friction_slope = 1e-3;
   const Section width = Section::unit_width();
   const double dn = std::pow(1.0 * 0.03 / std::sqrt(1e-3), 0.6), un = 1.0 / dn;  // q = 1 m^2/s
-  double r_minus = -std::numeric_limits<double>::infinity();
-  const State steady = normal.normal_depth_state(width, {dn, un}, 0.1, r_minus, g);
+  BoundaryCondition::Memory memory;
+  const State steady = normal.state(0, 0.1, width, 0, {dn, un}, g, memory);
   CHECK(steady.depth == doctest::Approx(dn).epsilon(1e-9));
   CHECK(steady.normal_velocity == doctest::Approx(un).epsilon(1e-9));
   // A wave arrives (R+ up): over a step much shorter than u / (g S) = 105 s the incoming
   // invariant holds (absorbing), over a much longer one it takes the rating's.
   const State wave{dn + 0.1, un + 0.1 * std::sqrt(g / dn)};
-  double held = r_minus, relaxed = r_minus;
-  const State fast = normal.normal_depth_state(width, wave, 1e-3, held, g);
-  const State slow = normal.normal_depth_state(width, wave, 1e4, relaxed, g);
+  BoundaryCondition::Memory held = memory, relaxed = memory;
+  const State fast = normal.state(0, 1e-3, width, 0, wave, g, held);
+  const State slow = normal.state(0, 1e4, width, 0, wave, g, relaxed);
   const State rated = normal.state(0, width, 0, wave, g);
   CHECK(fast.normal_velocity - riemann_function(width, fast.depth, g) ==
         doctest::Approx(un - riemann_function(width, dn, g)).epsilon(1e-4));

@@ -7,7 +7,7 @@
 // (both characteristics leave) and the boundary takes the interior state, as free does.
 //   rating               outflow Q(level) from a table
 //   normal_depth         outflow Q(d) = A R^(2/3) sqrt(S) / n (Manning), S given; weakly
-//                        reflective (normal_depth_state): slow changes follow the rating, faster
+//                        reflective (state()): slow changes follow the rating, faster
 //                        waves leave as through an absorbing boundary
 //   supercritical_inflow Q(t) and depth given (both characteristics enter)
 //   free                 nothing imposed: the interior state is extrapolated (supercritical outflow).
@@ -16,6 +16,7 @@
 //                        (exponentially), so waves much shorter than T leave without reflecting
 //                        while the mean state follows the interior (a "Riemann" boundary).
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -44,27 +45,31 @@ struct BoundaryCondition {
   Table depth;      ///< d(t) above the boundary's bed (stage by depth, supercritical_inflow)
   Table level;      ///< level(t) (stage by level)
   Table rating;     ///< Q(level) leaving (rating)
-  real rating_scale = 1;  ///< multiplies the rating (2D: 1 / edge length, for Q per unit width)
-  real friction_slope = 0;  ///< normal_depth: the energy slope S
-  real manning = 0;         ///< normal_depth: Manning n (s/m^(1/3))
+  real friction_slope = 0;   ///< normal_depth: the energy slope S
+  real manning = 0;          ///< normal_depth: Manning n (s/m^(1/3))
   real relaxation_time = 0;  ///< free: averaging time of the incoming invariant (s); 0: extrapolate
 
-  /// Manning's discharge Q(d) = A R^(2/3) S^(1/2) / n of the section (normal_depth).
-  std::function<real(real)> normal_rating(const Section& section) const;
-  /// normal_depth, weakly reflective: the incoming invariant R- relaxes towards the one the
-  /// normal-depth rating would impose, over the time friction takes to act, u / (g S). Slow
-  /// changes see the rating (a long flood leaves as normal flow); waves faster than friction
-  /// can act leave as through an absorbing boundary, as they would into the channel beyond.
-  /// `r_minus_mean` is the caller's state (negative infinity to start at the rating).
-  State normal_depth_state(const Section& section, const State& interior, real dt, real& r_minus_mean, real g) const;
-  /// The state of an absorbing free outflow (relaxation_time > 0): `r_minus_mean` is the
-  /// caller's running mean of the interior's R-, advanced here by `dt` (it starts at the
-  /// interior's value when negative infinity). Supercritical or inflowing interiors pass through.
-  State absorbing_state(const Section& section, const State& interior, real dt, real& r_minus_mean, real g) const;
+  /// What a boundary keeps from step to step: the incoming invariant R- that normal_depth and
+  /// an absorbing free outflow hold and let relax (NaN until the first state).
+  struct Memory {
+    real incoming = std::numeric_limits<real>::quiet_NaN();
+  };
 
-  /// The boundary state at `time` from the interior state next to it. `bed` is the bed
-  /// elevation at the boundary (levels become depths with it).
-  State state(real time, const Section& section, real bed, const State& interior, real g) const;
+  /// The boundary state at `time` from the interior state next to it, `dt` after the last one.
+  /// `bed` is the bed elevation at the boundary (levels become depths with it). The relaxed
+  /// kinds let R- move towards its target by dt / T of the way:
+  ///   normal_depth: the target is the R- the normal-depth rating would impose, T = u / (g S),
+  ///     the time friction takes to act, so slow changes see the rating (a long flood leaves as
+  ///     normal flow) and faster waves leave as through an absorbing boundary, as they would
+  ///     into the channel beyond;
+  ///   free with relaxation_time T > 0: the target is the interior's own R- (its running mean).
+  State state(real time, real dt, const Section& section, real bed, const State& interior, real g,
+              Memory& memory) const;
+  /// The quasi-steady state (a relaxed kind fully relaxed: normal_depth is the plain rating).
+  State state(real time, const Section& section, real bed, const State& interior, real g) const {
+    Memory fresh;
+    return state(time, std::numeric_limits<real>::infinity(), section, bed, interior, g, fresh);
+  }
   /// True for kinds that only ever let water in (their buffers create particles).
   bool imposes_inflow() const noexcept { return kind == Kind::discharge || kind == Kind::supercritical_inflow; }
 };

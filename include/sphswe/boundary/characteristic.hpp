@@ -28,8 +28,10 @@ namespace sphswe::boundary {
 /// top width B(d), hydraulic radius R(d). 2D boundaries use it per unit width (A = d, B = 1).
 struct Section {
   std::function<real(real)> area, top_width, hydraulic_radius;
-  /// Per unit width: A = d, B = 1, R = d (2D segments).
-  static Section unit_width();
+  /// A wide rectangle: A = width d, B = width, R = d (friction on the bed only; 2D edges).
+  static Section wide(real width);
+  /// Per unit width: wide(1).
+  static Section unit_width() { return wide(1); }
 };
 
 /// Depth and outward normal velocity at a boundary.

@@ -58,13 +58,13 @@
 // the global chainage sg = offset(reach) + s, with gaps between reaches wider than any
 // kernel support so particles of different reaches never meet.
 #include <array>
-#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "sphswe/boundary/boundary_condition.hpp"
+#include "sphswe/boundary/buffer_lane.hpp"
 #include "sphswe/neighbour/neighbour_search.hpp"
 #include "sphswe/sim/model.hpp"
 #include "sphswe/sim/scheme_config.hpp"
@@ -152,16 +152,15 @@ class ReachModel final : public sim::Model {
     real depth = 0, area = 0, velocity = 0, level = 0;  ///< boundary state (velocity along +s)
     real buffer_depth = 0;                             ///< how far the buffer reaches beyond the end (m)
     real inflow = 0, outflow = 0;                      ///< cumulative volumes (m^3)
-    // Conveyor of an inflow end (discharge, supercritical_inflow): buffer particles of one
-    // volume m0 at spacing m0 / A_b, at (k + 1 - phase) spacings beyond the end; the phase
-    // advances by Q dt / m0, so exactly one particle enters per m0 of inflow.
-    real conveyor_volume = 0, phase = 0.5, last_time = 0, last_flux = 0;
-    real r_minus_mean = -std::numeric_limits<real>::infinity(), state_time = 0;  ///< absorbing free outflow
+    real time = 0;                                     ///< time of the last update (s)
+    boundary::Conveyor conveyor;                       ///< the buffer of an inflow end
+    boundary::BoundaryCondition::Memory memory;        ///< the relaxed kinds' incoming invariant
   };
   /// Boundary states, conversions between water and buffer, removal and creation (header).
   void update_open_boundaries(real time);
-  void run_conveyor(OpenEnd& end, std::vector<ParticleIndex>& buffer, real time);
-  void set_boundary_state(OpenEnd& end, real time) const;
+  /// The boundary state of this step, `elapsed` after the last one.
+  void set_boundary_state(OpenEnd& end, real time, real elapsed) const;
+  /// Every buffer particle takes its end's state (after the summation depth, which has none).
   void apply_boundary_states();
   /// The open end whose buffer holds particle i (beyond an end of its reach), or -1.
   int open_end_of(std::size_t i) const noexcept;

@@ -92,6 +92,7 @@
 #include <vector>
 
 #include "sphswe/boundary/boundary_condition.hpp"
+#include "sphswe/boundary/buffer_lane.hpp"
 #include "sphswe/geometry/domain.hpp"
 #include "sphswe/neighbour/neighbour_search.hpp"
 #include "sphswe/sim/model.hpp"
@@ -213,20 +214,18 @@ class RegionModel final : public sim::Model {
   struct OpenSegment {
     std::size_t region = 0, edge = 0;
     const boundary::BoundaryCondition* condition = nullptr;
-    boundary::BoundaryCondition per_width;  ///< the condition per unit width (a rating's Q / length)
     geometry::Point start{}, tangent{}, outward{};  ///< outward: unit normal out of the water
     real length = 0, column_width = 0, buffer_depth = 0;
     std::size_t columns = 0;
     std::vector<real> depth, normal_velocity, tangential_velocity;  ///< per column (u_n outward)
-    std::vector<real> volume, phase, last_flux;                     ///< per column: conveyor
-    std::vector<real> r_minus_mean;  ///< per column: absorbing free outflow's mean incoming invariant
-    real state_time = 0;             ///< time of the last boundary state
-    real last_time = 0, inflow = 0, outflow = 0;
+    std::vector<boundary::Conveyor> conveyors;                     ///< per column of an inflow
+    std::vector<boundary::BoundaryCondition::Memory> memory;       ///< per column: relaxed kinds
+    real time = 0, inflow = 0, outflow = 0;  ///< time of the last update (s); cumulative volumes (m^3)
   };
   void place_open_boundary_walls(std::size_t r);
   void update_open_boundaries(real time);
-  void set_segment_state(OpenSegment& segment, real time) const;
-  void apply_segment_states();
+  /// The boundary state of every column, `elapsed` after the last one.
+  void set_segment_state(OpenSegment& segment, real time, real elapsed) const;
   /// The open segment whose buffer strip holds p (beyond the edge, within its length), or -1;
   /// `along` and `beyond` are p's coordinates along the edge and out of the water.
   int segment_at(std::size_t region, geometry::Point p, real& along, real& beyond) const noexcept;

@@ -1,0 +1,44 @@
+#pragma once
+// How the buffer beyond an open boundary is kept, one lane at a time (a 1D reach end, or one
+// column of a 2D edge): where its particles go and which of them enter. The models own the
+// particles and the geometry; a lane sees only distances beyond the boundary line.
+//   * Inflow lanes (discharge, supercritical_inflow) are conveyors: particles of one fixed
+//     volume m0 at spacing m0 / a (a: the lane's flow area, A in 1D, depth x column width in
+//     2D), at (k + 1 - phase) spacings beyond the line. The phase advances by the inflow
+//     volume of the last step over m0 and one particle enters per whole unit, so exactly one
+//     particle enters per m0 of inflow, whatever the flow area does (a particle volume taken
+//     from the current area instead let 4 % too much in: cases/uniform_flow_1d).
+//   * Other lanes move their particles with the boundary velocity; where it points inwards,
+//     or the lane is empty, new particles one spacing apart fill it to its depth.
+#include <span>
+#include <vector>
+
+#include "sphswe/simd/batch.hpp"
+
+namespace sphswe::boundary {
+
+class Conveyor {
+ public:
+  /// One step of the conveyor. `beyond`: the lane's particles' distances beyond the line,
+  /// ascending (negative: already inside). `area` and `inward_speed`: the boundary state of
+  /// this step; `elapsed`: time since the last step; `depth`: how deep the buffer must reach;
+  /// `spacing`: the nominal spacing, which with the first flowing area fixes m0.
+  struct Plan {
+    std::size_t entered = 0;      ///< the first `entered` particles enter the domain
+    std::size_t kept = 0;         ///< the next `kept` stay, at beyond[k] = positions[k]
+    std::vector<real> positions;  ///< distances beyond the line: kept ones, then new ones
+  };
+  Plan advance(std::span<const real> beyond, real area, real inward_speed, real elapsed, real depth, real spacing);
+  /// The volume of the particles it creates (m^3; 0 before the first step).
+  real particle_volume() const noexcept { return volume_; }
+
+ private:
+  real volume_ = 0, phase_ = 0.5, flux_ = 0;
+};
+
+/// Distances beyond the line of the particles that fill a non-conveyor lane to `depth`, one
+/// `spacing` apart from its outermost particle (`outermost` < 0: an empty lane, from half a
+/// spacing).
+std::vector<real> buffer_fill(real outermost, real spacing, real depth);
+
+}  // namespace sphswe::boundary
