@@ -8,16 +8,16 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "support/analytic_solutions.hpp"
 #include "support/case_runner.hpp"
+#include "support/csv_columns.hpp"
 
 using namespace sphswe;
+using sphswe::testing::read_csv_columns;
 using sphswe::testing::run_case;
 
 TEST_CASE("uniform flow: a trapezoidal channel settles to Manning's normal depth") {
@@ -122,24 +122,6 @@ std::pair<double, double> hydrograph_peak(const std::vector<double>& t, const st
   const double c2 = det(S[0], S[1], R[0], S[1], S[2], R[1], S[2], S[3], R[2]) / D;
   const double x = -c1 / (2 * c2);
   return {t_ref + 1000 * x, c0 + c1 * x + c2 * x * x};
-}
-
-std::vector<std::vector<double>> read_csv_columns(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  REQUIRE_MESSAGE(in, "cannot read " << file.string());
-  std::vector<std::vector<double>> columns;
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream row(line);
-    std::string cell;
-    for (std::size_t c = 0; std::getline(row, cell, ','); ++c) {
-      if (columns.size() <= c) columns.emplace_back();
-      columns[c].push_back(std::stod(cell));
-    }
-  }
-  return columns;
 }
 
 }  // namespace

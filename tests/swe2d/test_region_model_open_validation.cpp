@@ -9,42 +9,24 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "support/case_runner.hpp"
+#include "support/csv_columns.hpp"
 
 using namespace sphswe;
+using sphswe::testing::read_csv_columns;
 using sphswe::testing::run_case;
 
 namespace {
-
-std::vector<std::vector<double>> read_columns(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  REQUIRE_MESSAGE(in, "cannot read " << file.string());
-  std::vector<std::vector<double>> columns;
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream row(line);
-    std::string cell;
-    for (std::size_t c = 0; std::getline(row, cell, ','); ++c) {
-      if (columns.size() <= c) columns.emplace_back();
-      columns[c].push_back(std::stod(cell));
-    }
-  }
-  return columns;
-}
 
 /// Section-mean depth at x over time (five gauges across): the mean over the width filters
 /// the particles' transverse sloshing.
 std::pair<std::vector<double>, std::vector<double>> section_depth(const std::filesystem::path& out, int x) {
   std::vector<double> t, d;
   for (int y : {1, 3, 5, 7, 9}) {
-    const auto g = read_columns(out / "probes" / ("gauge_x" + std::to_string(x) + "_y" + std::to_string(y) + ".csv"));
+    const auto g = read_csv_columns(out / "probes" / ("gauge_x" + std::to_string(x) + "_y" + std::to_string(y) + ".csv"));
     if (t.empty()) {
       t = g[0];
       d.assign(t.size(), 0);
@@ -90,6 +72,28 @@ double mean_between(const std::vector<double>& t, const std::vector<double>& v, 
   return sum / n;
 }
 
+/// Two runs' section-mean depth at x, resampled to the first run's times and smoothed alike,
+/// each from its own level before the pulse (250-300 s): the pulse amplitude in each run and
+/// their largest difference after 300 s.
+struct SectionComparison {
+  double amplitude = 0, amplitude_other = 0, difference = 0;
+};
+
+SectionComparison compare_sections(const std::filesystem::path& run, const std::filesystem::path& other, int x) {
+  const auto [t, raw] = section_depth(run, x);
+  const auto [to, raw_o] = section_depth(other, x);
+  const std::vector<double> d = smoothed(t, raw), dother = smoothed(t, resample(to, raw_o, t));
+  const double base = mean_between(t, d, 250, 300), base_o = mean_between(t, dother, 250, 300);
+  SectionComparison c;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] < 300) continue;
+    c.amplitude = std::max(c.amplitude, d[k] - base);
+    c.amplitude_other = std::max(c.amplitude_other, dother[k] - base_o);
+    c.difference = std::max(c.difference, std::abs((d[k] - base) - (dother[k] - base_o)));
+  }
+  return c;
+}
+
 }  // namespace
 
 TEST_CASE("2D channel: uniform across the width, and a pulse leaves without reflection") {
@@ -97,7 +101,7 @@ TEST_CASE("2D channel: uniform across the width, and a pulse leaves without refl
   const auto reference = run_case("channel_2d", {"region[0].outline=[[0.0,0.0],[800.0,0.0],[800.0,10.0],[0.0,10.0]]"});
 
   // Steady state before the pulse: the depth across the width at x = 100 m, t = 300 s.
-  const auto across = read_columns(run.out_dir / "probes" / "profile_across_x100_t300.000.csv");
+  const auto across = read_csv_columns(run.out_dir / "probes" / "profile_across_x100_t300.000.csv");
   const auto [lo, hi] = std::minmax_element(across[3].begin(), across[3].end());
   double mean = 0;
   for (double d : across[3]) mean += d / static_cast<double>(across[3].size());
@@ -115,16 +119,9 @@ TEST_CASE("2D channel: uniform across the width, and a pulse leaves without refl
   // difference is what the outlet sent back.
   double worst = 0;
   for (int x : {50, 100, 150}) {
-    const auto [t, raw] = section_depth(run.out_dir, x);
-    const auto [tr, raw_r] = section_depth(reference.out_dir, x);
-    const std::vector<double> d = smoothed(t, raw), dr = smoothed(t, resample(tr, raw_r, t));
-    const double base = mean_between(t, d, 250, 300), base_r = mean_between(t, dr, 250, 300);
-    double amplitude = 0, reflected = 0;
-    for (std::size_t k = 0; k < t.size(); ++k) {
-      if (t[k] < 300) continue;
-      amplitude = std::max(amplitude, dr[k] - base_r);
-      reflected = std::max(reflected, std::abs((d[k] - base) - (dr[k] - base_r)));
-    }
+    // Measured against the long channel's amplitude.
+    const SectionComparison c = compare_sections(run.out_dir, reference.out_dir, x);
+    const double amplitude = c.amplitude_other, reflected = c.difference;
     std::printf("  x = %3d m: pulse amplitude %.4f m, largest difference from the long channel %.4f m (%.1f %%)\n", x,
                 amplitude, reflected, 100 * reflected / amplitude);
     worst = std::max(worst, reflected / amplitude);
@@ -134,16 +131,8 @@ TEST_CASE("2D channel: uniform across the width, and a pulse leaves without refl
   // the chaotic particle noise this measurement cannot see below (printed, not checked).
   const auto twin = run_case("channel_2d", {"time.cfl=0.75"});
   for (int x : {50, 100, 150}) {
-    const auto [t, raw] = section_depth(run.out_dir, x);
-    const auto [tt, raw_t] = section_depth(twin.out_dir, x);
-    const std::vector<double> d = smoothed(t, raw), dt = smoothed(t, resample(tt, raw_t, t));
-    const double base = mean_between(t, d, 250, 300), base_t = mean_between(t, dt, 250, 300);
-    double amplitude = 0, noise = 0;
-    for (std::size_t k = 0; k < t.size(); ++k) {
-      if (t[k] < 300) continue;
-      amplitude = std::max(amplitude, d[k] - base);
-      noise = std::max(noise, std::abs((d[k] - base) - (dt[k] - base_t)));
-    }
+    const SectionComparison c = compare_sections(run.out_dir, twin.out_dir, x);
+    const double amplitude = c.amplitude, noise = c.difference;
     std::printf("  x = %3d m: noise floor (the same channel at CFL 0.75) %.4f m (%.1f %% of the amplitude)\n", x, noise,
                 100 * noise / amplitude);
   }
