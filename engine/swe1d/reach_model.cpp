@@ -140,6 +140,7 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
   for (const ReachSetup& setup : reaches_) h_floor_.push_back(0.5 * config_.h_factor * setup.spacing);
   min_split_volume_.assign(reaches_.size(), 0);
   for (std::size_t r = 0; r < reaches_.size(); ++r) place_particles(r);
+  water_count_ = store_.size();  // all water: buffers are made by the first boundary update
 
   // Largest initial h sets the cap; reaches are then laid out along one global axis with
   // gaps wider than any cell, so the 1D grid never mixes reaches.
@@ -333,6 +334,7 @@ void ReachModel::split_thin_particles() {
     h[parent] = h[child] = std::min(std::max(config_.h_factor * m[parent] / A[parent], h_floor_[r]), h_cap_);
   }
   split_count_ += thin.size();
+  water_count_ += thin.size();
 }
 
 void ReachModel::update_neighbours(real lookahead) {
@@ -890,12 +892,6 @@ real ReachModel::stored_volume() const {
   return total;
 }
 
-std::size_t ReachModel::water_particle_count() const {
-  std::size_t count = 0;
-  const real* role = store_.data(f_.role);
-  for (std::size_t i = 0; i < store_.size(); ++i) count += role[i] == 0;
-  return count;
-}
 
 sim::ProbeColumns ReachModel::probe_columns() const {
   return {{"d", "level", "u", "A", "Q", "zb"}, {"m", "m", "m/s", "m^2", "m^3/s", "m"}};
@@ -1032,6 +1028,7 @@ void ReachModel::update_open_boundaries(real time) {
     if (role[i] == 0) {
       if (e < 0) continue;
       role[i] = 1;  // water that crossed an open end leaves the reach here
+      --water_count_;
       open_ends_[static_cast<std::size_t>(e)].outflow += m[i];
     }
     // A buffer particle inside the reach came from the nearer end.
@@ -1071,6 +1068,7 @@ void ReachModel::update_open_boundaries(real time) {
     for (std::size_t k = 0; k < plan.entered; ++k) {
       const ParticleIndex i = lane[k].second;
       role[i] = 0;  // crosses the end: water, counted at the line
+      ++water_count_;
       end.inflow += m[i];
       if (lane[k].first >= 0) {  // a conveyor's kinematics left it a hair short of the line
         const real inside = 1e-6 * spacing;

@@ -112,7 +112,7 @@ class ReachModel final : public sim::Model {
   real stored_volume() const override;
   sim::BoundaryTotals boundary_totals() const override;
   std::vector<sim::BoundarySample> boundary_samples() const override;
-  std::size_t water_particle_count() const override;
+  std::size_t water_particle_count() const override { return water_count_; }
   sim::ProbeColumns probe_columns() const override;
   std::vector<real> sample(const sim::ProbePoint& point) const override;
 
@@ -180,6 +180,7 @@ class ReachModel final : public sim::Model {
   std::vector<real> h_floor_;  ///< smallest h per reach (m)
   std::vector<real> min_split_volume_;  ///< no split below this volume, per reach (m^3)
   std::size_t split_count_ = 0;
+  std::size_t water_count_ = 0;  ///< particles with role 0, kept as they split and convert
   std::vector<OpenEnd> open_ends_;
   std::vector<std::array<int, 2>> end_index_;      ///< per reach: open end index (upstream, downstream), -1: wall
   std::vector<std::array<real, 2>> end_bed_slope_;  ///< per reach: dzb/ds at s = 0 and s = length
