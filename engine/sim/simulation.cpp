@@ -218,8 +218,8 @@ std::unique_ptr<swe1d::ReachModel> build_reach_model(const io::Params& root) {
       auto& slot = upstream ? setup.upstream_boundary : setup.downstream_boundary;
       if (slot) b.fail("end", "the " + b.string("end") + " end already has a boundary");
       const real ds = std::min(setup.spacing, 0.5 * reach->length());
-      const real fall = upstream ? (reach->bed(ds) - reach->bed(0)) / ds
-                                 : (reach->bed(reach->length() - ds) - reach->bed(reach->length())) / ds;
+      // The bed's fall towards the end (normal_depth's default slope).
+      const real fall = upstream ? reach->end_slope(true, ds) : -reach->end_slope(false, ds);
       slot = boundary_condition_from(b, setup.manning, fall);
     }
     setups.push_back(setup);

@@ -122,8 +122,7 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
     const Reach& reach = *reaches_[r].reach;
     // The bed beyond an end continues with the slope over the last spacing (buffer particles).
     const real ds = std::min(reaches_[r].spacing, 0.5 * reach.length());
-    end_bed_slope_[r] = {(reach.bed(ds) - reach.bed(0)) / ds,
-                         (reach.bed(reach.length()) - reach.bed(reach.length() - ds)) / ds};
+    end_bed_slope_[r] = {reach.end_slope(true, ds), reach.end_slope(false, ds)};
     for (bool upstream : {true, false}) {
       const auto& condition = upstream ? reaches_[r].upstream_boundary : reaches_[r].downstream_boundary;
       if (!condition) continue;

@@ -37,6 +37,10 @@ class Reach {
   /// Bed elevation (m): the invert of the section at s plus the bed features.
   real bed(const SectionBlend& blend, real s) const noexcept;
   real bed(real s) const noexcept { return bed(sections_.blend_at(s), s); }
+  /// dzb/ds at an end, over the last `ds` of the reach (open ends: the bed beyond, normal depth).
+  real end_slope(bool upstream, real ds) const noexcept {
+    return upstream ? (bed(ds) - bed(0)) / ds : (bed(length()) - bed(length() - ds)) / ds;
+  }
 
  private:
   std::size_t segment(real s) const noexcept;
