@@ -4,8 +4,16 @@
 
 namespace sphswe::sim {
 
-StageSpec model_stage(const std::string& key, StepPhase phase, std::function<void()> body) {
+StageSpec model_stage(const std::string& key, StepPhase phase, const StepContext& context, const StepBodies& bodies) {
   auto f = [&key](const char* field) { return key + "." + field; };
+  const StepContext* ctx = &context;
+  auto run = [ctx](const std::function<void(const StepContext&)>& fn) -> std::function<void()> {
+    return [fn, ctx] { fn(*ctx); };
+  };
+  std::function<void()> body = run(phase == StepPhase::neighbours ? bodies.neighbours
+                                   : phase == StepPhase::predict  ? bodies.predict
+                                   : phase == StepPhase::correct  ? bodies.correct
+                                                                  : bodies.rates);
   switch (phase) {
     case StepPhase::neighbours:
       return {f("neighbours"), {f("state"), "step"}, {f("order"), f("state"), f("state0"), f("rates"), f("derived")},
@@ -22,8 +30,8 @@ StageSpec model_stage(const std::string& key, StepPhase phase, std::function<voi
   throw std::logic_error("model_stage: unknown phase");
 }
 
-void run_step(Model& model, real dt) {
-  const StepContext context{0, dt};
+void run_step(Model& model, real time, real dt) {
+  const StepContext context{time, dt};
   for (StepPhase phase : {StepPhase::neighbours, StepPhase::predict, StepPhase::rates_mid, StepPhase::correct,
                           StepPhase::rates_end})
     model.stage(phase, context).body();

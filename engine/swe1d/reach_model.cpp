@@ -788,26 +788,23 @@ void ReachModel::reflect_at_walls() {
 }
 
 StageSpec ReachModel::stage(sim::StepPhase phase, const sim::StepContext& context) {
-  const sim::StepContext* ctx = &context;
-  std::function<void()> body;
-  switch (phase) {
-    case sim::StepPhase::neighbours:
-      body = [this, ctx] {
-        update_open_boundaries(ctx->time);
-        real umax = 0;
-        for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, std::abs(store_.data(f_.u)[i]));
-        update_neighbours(1.5 * umax * ctx->dt);
-      };
-      break;
-    case sim::StepPhase::predict: body = [this, ctx] { predict(ctx->dt); }; break;
-    case sim::StepPhase::rates_mid:
-    case sim::StepPhase::rates_end: body = [this] { compute_rates(); }; break;
-    case sim::StepPhase::correct: body = [this, ctx] { correct(ctx->dt); }; break;
-  }
-  return sim::model_stage(key(), phase, std::move(body));
+  sim::StepBodies bodies;
+  bodies.neighbours = [this](const sim::StepContext& step) {
+    update_open_boundaries(step.time);
+    real umax = 0;
+    for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, std::abs(store_.data(f_.u)[i]));
+    update_neighbours(1.5 * umax * step.dt);
+  };
+  bodies.predict = [this](const sim::StepContext& step) { predict(step.dt); };
+  bodies.rates = [this](const sim::StepContext&) { compute_rates(); };
+  bodies.correct = [this](const sim::StepContext& step) { correct(step.dt); };
+  return sim::model_stage(key(), phase, context, bodies);
 }
 
-void ReachModel::step(real dt) { sim::run_step(*this, dt); }
+void ReachModel::step(real dt) {
+  sim::run_step(*this, step_time_, dt);
+  step_time_ += dt;
+}
 
 real ReachModel::stable_dt(real cfl) const {
   const std::size_t n = store_.size();

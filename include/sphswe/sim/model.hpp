@@ -92,13 +92,19 @@ class Model {
   virtual std::vector<real> sample(const ProbePoint& point) const = 0;
 };
 
+/// What a particle model does in each phase of a step; each reads the driver's context.
+struct StepBodies {
+  std::function<void(const StepContext&)> neighbours, predict, rates, correct;  ///< rates: both rates phases
+};
+
 /// The stage a particle model contributes for `phase`: named "<key>.<phase>", with the fields it
 /// reads and writes in the scheme above ("<key>.state", ".state0", ".rates", ".derived",
-/// ".order"; "step" is the driver's context), around the model's `body`.
-StageSpec model_stage(const std::string& key, StepPhase phase, std::function<void()> body);
+/// ".order"; "step" is the driver's context), around the model's body for that phase, which is
+/// handed `context` (owned by the driver, read when the stage runs).
+StageSpec model_stage(const std::string& key, StepPhase phase, const StepContext& context, const StepBodies& bodies);
 
-/// One whole step through model.stage(), phase by phase, outside the stage graph (tests,
-/// benchmarks).
-void run_step(Model& model, real dt);
+/// One whole step at `time` through model.stage(), phase by phase, outside the stage graph
+/// (tests, benchmarks).
+void run_step(Model& model, real time, real dt);
 
 }  // namespace sphswe::sim

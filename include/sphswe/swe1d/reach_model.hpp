@@ -180,6 +180,7 @@ class ReachModel final : public sim::Model {
   std::vector<real> h_floor_;  ///< smallest h per reach (m)
   std::vector<real> min_split_volume_;  ///< no split below this volume, per reach (m^3)
   std::size_t split_count_ = 0;
+  real step_time_ = 0;  ///< the clock of step() (tests, benchmarks): open boundaries read the time
   std::size_t water_count_ = 0;  ///< particles with role 0, kept as they split and convert
   std::vector<OpenEnd> open_ends_;
   std::vector<std::array<int, 2>> end_index_;      ///< per reach: open end index (upstream, downstream), -1: wall
