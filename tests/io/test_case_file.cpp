@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "sphswe/core/error.hpp"
+#include "support/temp_dir.hpp"
 #include "sphswe/io/case_file.hpp"
 
 namespace fs = std::filesystem;
@@ -44,24 +45,9 @@ TableSpec test_schema() {
   };
 }
 
-// A fresh folder under the system temp directory, removed with everything in it.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = fs::temp_directory_path() /
-           ("sphswe_case_file_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path file = path / name;
-    std::ofstream(file) << text;
-    return file;
-  }
+/// Temp folders of this test file.
+struct TempDir : sphswe::testing::TempDir {
+  TempDir() : sphswe::testing::TempDir("sphswe_case_file") {}
 };
 
 const std::string valid_case = R"(# line 1

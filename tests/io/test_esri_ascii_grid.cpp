@@ -15,6 +15,7 @@
 
 #include "sphswe/core/error.hpp"
 #include "sphswe/io/esri_ascii_grid.hpp"
+#include "support/temp_dir.hpp"
 #include "support/input_error.hpp"
 
 using namespace sphswe;
@@ -28,22 +29,9 @@ namespace {
 real plane(real x, real y) { return 10 + 0.1 * (x - 100) - 0.2 * (y - 200); }
 const fs::path plane_file = fs::path(SPHSWE_TEST_DATA_DIR) / "esri_plane_4x3.asc";
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = fs::temp_directory_path() / ("sphswe_esri_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path file = path / name;
-    std::ofstream(file) << text;
-    return file;
-  }
+/// Temp folders of this test file.
+struct TempDir : sphswe::testing::TempDir {
+  TempDir() : sphswe::testing::TempDir("sphswe_esri") {}
 };
 
 using sphswe::testing::check_input_error;
