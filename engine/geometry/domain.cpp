@@ -15,7 +15,6 @@
 
 namespace sphswe::geometry {
 
-using detail::num;
 using detail::point_text;
 
 namespace {
@@ -211,9 +210,9 @@ bool Domain::wall_closer_than(Point p, real distance) const noexcept {
 }
 
 std::vector<Point> Domain::lattice_points(real dx, Point origin, const Outline* fill, real clearance) const {
-  if (!(std::isfinite(dx) && dx > 0)) throw InputError("lattice: spacing dx must be a finite number > 0, got " + num(dx));
+  if (!(std::isfinite(dx) && dx > 0)) throw InputError("lattice: spacing dx must be a finite number > 0, got " + number_text(dx));
   if (!(std::isfinite(clearance) && clearance >= 0))
-    throw InputError("lattice: clearance must be a finite number >= 0, got " + num(clearance));
+    throw InputError("lattice: clearance must be a finite number >= 0, got " + number_text(clearance));
   if (!std::isfinite(origin[0]) || !std::isfinite(origin[1]))
     throw InputError("lattice: origin " + point_text(origin) + " is not finite");
 
@@ -230,7 +229,7 @@ std::vector<Point> Domain::lattice_points(real dx, Point origin, const Outline* 
   if (last[0] < first[0] || last[1] < first[1]) return {};
   const real nodes = (last[0] - first[0] + 1) * (last[1] - first[1] + 1);
   if (nodes > 4e9)
-    throw InputError("lattice: spacing dx = " + num(dx) + " gives " + num(nodes) +
+    throw InputError("lattice: spacing dx = " + number_text(dx) + " gives " + number_text(nodes) +
                      " lattice nodes over the domain's bounding box (limit 4e9)");
 
   const real min_distance = real(0.5) * dx * clearance - 1e-9 * dx;
@@ -255,7 +254,7 @@ std::vector<Point> Domain::lattice_points(real dx, Point origin, const Outline* 
 
 std::vector<Domain::WallParticle> Domain::wall_particles(real dx, int layers) const {
   if (!(std::isfinite(dx) && dx > 0))
-    throw InputError("wall particles: spacing dx must be a finite number > 0, got " + num(dx));
+    throw InputError("wall particles: spacing dx must be a finite number > 0, got " + number_text(dx));
   if (layers < 0) throw InputError("wall particles: layers must be >= 0, got " + std::to_string(layers));
 
   struct Candidate {

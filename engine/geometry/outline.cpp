@@ -11,7 +11,6 @@
 
 namespace sphswe::geometry {
 
-using detail::num;
 using detail::point_text;
 using detail::for_each_angle;
 
@@ -100,7 +99,7 @@ Outline::Outline(std::vector<Point> vertices, std::vector<ArcSpec> arcs) {
     const real ra = norm(sub(e.a, e.centre)), rb = norm(sub(e.b, e.centre));
     if (!(std::abs(ra - rb) <= 1e-6 * std::max(ra, rb)) || ra == 0)
       throw InputError("outline: " + edge_name(k, n) + " is an arc around " + point_text(e.centre) +
-                       " but its end points are at distances " + num(ra) + " and " + num(rb) +
+                       " but its end points are at distances " + number_text(ra) + " and " + number_text(rb) +
                        " from the centre; they must be equal (relative 1e-6) and > 0");
     e.radius = ra;
     e.start_angle = std::atan2(e.a[1] - e.centre[1], e.a[0] - e.centre[0]);
@@ -143,7 +142,7 @@ Outline::Outline(std::vector<Point> vertices, std::vector<ArcSpec> arcs) {
   signed_area_ = twice_area / 2;
   const real extent = std::max(bounding_box_[1][0] - bounding_box_[0][0], bounding_box_[1][1] - bounding_box_[0][1]);
   if (!(std::abs(signed_area_) > 1e-12 * extent * extent))
-    throw InputError("outline: encloses zero area (signed area " + num(signed_area_) +
+    throw InputError("outline: encloses zero area (signed area " + number_text(signed_area_) +
                      "); its edges retrace each other or all vertices are collinear");
   orientation_ = signed_area_ > 0 ? 1 : -1;
 

@@ -2,24 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <numbers>
 
-namespace sphswe::geometry::detail {
+#include "sphswe/core/error.hpp"
 
-std::string num(real x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", x);
-  return buf;
-}
+namespace sphswe::geometry::detail {
 
 std::string point_text(Point p) {
   // Appended piecewise: GCC 12 warns falsely (-Wrestrict) on "(" + std::string.
   std::string text(1, '(');
-  text += num(p[0]);
+  text += number_text(p[0]);
   text += ", ";
-  text += num(p[1]);
+  text += number_text(p[1]);
   text += ')';
   return text;
 }

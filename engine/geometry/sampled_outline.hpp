@@ -94,7 +94,6 @@ struct Crossing {
 /// neighbouring pieces and pieces of the same edge are skipped).
 std::optional<Crossing> first_crossing(const Polyline& a, const Polyline& b, bool same);
 
-std::string num(real x);
 std::string point_text(Point p);
 
 }  // namespace sphswe::geometry::detail

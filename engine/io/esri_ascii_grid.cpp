@@ -15,12 +15,6 @@ namespace sphswe::io {
 
 namespace {
 
-std::string num(real x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", x);
-  return buf;
-}
-
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return s;
@@ -107,12 +101,12 @@ EsriAsciiGrid read_esri_ascii_grid(const std::filesystem::path& file) {
   for (const char* key : {"ncols", "nrows"}) {
     const HeaderValue& h = header.at(key);
     if (!(h.value >= 1 && h.value == std::floor(h.value) && h.value < 1e9))
-      throw InputError(at(h.line) + "'" + h.key + "' must be a positive whole number, got " + num(h.value));
+      throw InputError(at(h.line) + "'" + h.key + "' must be a positive whole number, got " + number_text(h.value));
   }
   g.ncols = std::size_t(header.at("ncols").value);
   g.nrows = std::size_t(header.at("nrows").value);
   const HeaderValue& cell = header.at("cellsize");
-  if (!(cell.value > 0)) throw InputError(at(cell.line) + "'" + cell.key + "' must be > 0, got " + num(cell.value));
+  if (!(cell.value > 0)) throw InputError(at(cell.line) + "'" + cell.key + "' must be > 0, got " + number_text(cell.value));
   g.cellsize = cell.value;
   const HeaderValue& x = header.at("x");
   const HeaderValue& y = header.at("y");
@@ -195,7 +189,7 @@ Axis locate(real coordinate, real centre0, real h, std::size_t n) {
 
 real EsriAsciiGrid::bilinear(real x, real y) const {
   if (!std::isfinite(x) || !std::isfinite(y))
-    throw InputError("ESRI ASCII grid: bilinear interpolation at a non-finite point (" + num(x) + ", " + num(y) + ")");
+    throw InputError("ESRI ASCII grid: bilinear interpolation at a non-finite point (" + number_text(x) + ", " + number_text(y) + ")");
   const Axis ax = locate(x, x_centre0, cellsize, ncols), ay = locate(y, y_centre0, cellsize, nrows);
   real sum = 0;
   for (int dj = 0; dj < 2; ++dj)
@@ -204,7 +198,7 @@ real EsriAsciiGrid::bilinear(real x, real y) const {
       if (w == 0) continue;
       const real z = at(ax.i + di, ay.i + dj);
       if (nodata && z == *nodata)
-        throw InputError("ESRI ASCII grid: bilinear interpolation at (" + num(x) + ", " + num(y) +
+        throw InputError("ESRI ASCII grid: bilinear interpolation at (" + number_text(x) + ", " + number_text(y) +
                          ") needs the nodata cell at column " + std::to_string(ax.i + di) + ", row " +
                          std::to_string(ay.i + dj) + " (0-based from the south-west)");
       sum += w * z;
@@ -214,12 +208,12 @@ real EsriAsciiGrid::bilinear(real x, real y) const {
 
 std::array<real, 2> EsriAsciiGrid::gradient(real x, real y) const {
   if (!std::isfinite(x) || !std::isfinite(y))
-    throw InputError("ESRI ASCII grid: gradient at a non-finite point (" + num(x) + ", " + num(y) + ")");
+    throw InputError("ESRI ASCII grid: gradient at a non-finite point (" + number_text(x) + ", " + number_text(y) + ")");
   const Axis ax = locate(x, x_centre0, cellsize, ncols), ay = locate(y, y_centre0, cellsize, nrows);
   const auto z = [&](std::size_t i, std::size_t j) {
     const real v = at(i, j);
     if (nodata && v == *nodata)
-      throw InputError("ESRI ASCII grid: gradient at (" + num(x) + ", " + num(y) + ") needs the nodata cell at column " +
+      throw InputError("ESRI ASCII grid: gradient at (" + number_text(x) + ", " + number_text(y) + ") needs the nodata cell at column " +
                        std::to_string(i) + ", row " + std::to_string(j) + " (0-based from the south-west)");
     return v;
   };

@@ -11,12 +11,6 @@ namespace sphswe::swe1d {
 
 namespace {
 
-std::string num(real x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", x);
-  return buf;
-}
-
 // Offset u into a piece (or table cell) where the area has grown by dA: u (B + dB u / 2) = dA,
 // solved in the form that stays accurate when dB ~ 0 and finite when B = 0 (V-shaped invert).
 real quadratic_offset(real B, real dB, real dA) noexcept {
@@ -63,7 +57,7 @@ CrossSection::Piece survey_at(const std::vector<std::array<real, 2>>& yz, real d
 
 CrossSection CrossSection::rectangular(real bottom_width) {
   if (!(std::isfinite(bottom_width) && bottom_width > 0))
-    throw InputError("rectangular cross-section: bottom width must be a finite number > 0, got " + num(bottom_width));
+    throw InputError("rectangular cross-section: bottom width must be a finite number > 0, got " + number_text(bottom_width));
   CrossSection c;
   c.kind_ = Kind::rectangular;
   c.pieces_ = {{0, 0, bottom_width, 0, 0, bottom_width, 2}};
@@ -73,7 +67,7 @@ CrossSection CrossSection::rectangular(real bottom_width) {
 CrossSection CrossSection::trapezoidal(real bottom_width, real side_slope_left, real side_slope_right) {
   auto check = [](real v, const char* what) {
     if (!(std::isfinite(v) && v >= 0))
-      throw InputError(std::string("trapezoidal cross-section: ") + what + " must be a finite number >= 0, got " + num(v));
+      throw InputError(std::string("trapezoidal cross-section: ") + what + " must be a finite number >= 0, got " + number_text(v));
   };
   check(bottom_width, "bottom width");
   check(side_slope_left, "left side slope (horizontal per vertical)");
@@ -92,11 +86,11 @@ CrossSection CrossSection::surveyed(std::vector<std::array<real, 2>> yz) {
     throw InputError("surveyed cross-section: needs at least 3 (y, z) points, got " + std::to_string(yz.size()));
   for (std::size_t k = 0; k < yz.size(); ++k) {
     if (!std::isfinite(yz[k][0]) || !std::isfinite(yz[k][1]))
-      throw InputError("surveyed cross-section: point " + std::to_string(k) + " (y = " + num(yz[k][0]) +
-                       ", z = " + num(yz[k][1]) + ") is not finite");
+      throw InputError("surveyed cross-section: point " + std::to_string(k) + " (y = " + number_text(yz[k][0]) +
+                       ", z = " + number_text(yz[k][1]) + ") is not finite");
     if (k > 0 && !(yz[k][0] > yz[k - 1][0]))
       throw InputError("surveyed cross-section: y must increase strictly across the section, but point " +
-                       std::to_string(k) + " has y = " + num(yz[k][0]) + " after y = " + num(yz[k - 1][0]) +
+                       std::to_string(k) + " has y = " + number_text(yz[k][0]) + " after y = " + number_text(yz[k - 1][0]) +
                        " at point " + std::to_string(k - 1));
   }
   CrossSection c;
@@ -179,7 +173,7 @@ std::array<real, 2> CrossSection::width_moments(real lo, real hi) const noexcept
 
 SectionTable::SectionTable(const CrossSection& section, real d_max, std::size_t nodes) {
   if (!(std::isfinite(d_max) && d_max > 0))
-    throw InputError("cross-section table: maximum depth must be a finite number > 0, got " + num(d_max));
+    throw InputError("cross-section table: maximum depth must be a finite number > 0, got " + number_text(d_max));
   if (nodes < 2 || nodes > (std::size_t{1} << 30))
     throw InputError("cross-section table: needs 2 to 2^30 depth nodes, got " + std::to_string(nodes));
   d_max_ = d_max;
@@ -261,12 +255,12 @@ StationSeries::StationSeries(const std::vector<Station>& stations, real d_max, s
   if (stations.empty()) throw InputError("cross-section stations: at least one station is needed");
   for (std::size_t k = 0; k < stations.size(); ++k) {
     const Station& st = stations[k];
-    const std::string where = "cross-section station " + std::to_string(k) + " (chainage " + num(st.chainage) + ")";
+    const std::string where = "cross-section station " + std::to_string(k) + " (chainage " + number_text(st.chainage) + ")";
     if (!std::isfinite(st.chainage)) throw InputError(where + ": chainage is not finite");
-    if (!std::isfinite(st.invert)) throw InputError(where + ": invert elevation " + num(st.invert) + " is not finite");
+    if (!std::isfinite(st.invert)) throw InputError(where + ": invert elevation " + number_text(st.invert) + " is not finite");
     if (k > 0 && !(st.chainage > stations[k - 1].chainage))
       throw InputError(where + ": chainage must increase strictly, but the previous station is at " +
-                       num(stations[k - 1].chainage));
+                       number_text(stations[k - 1].chainage));
     chainage_.push_back(st.chainage);
     invert_.push_back(st.invert);
     tables_.emplace_back(st.section, d_max, nodes);

@@ -1,5 +1,6 @@
 #pragma once
 // Error kinds that map to the CLI's exit codes (README, "Exit codes").
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -18,5 +19,12 @@ class NumericalFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// A number as error messages show it: up to 10 significant digits, no trailing zeros.
+inline std::string number_text(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  return buf;
+}
 
 }  // namespace sphswe
