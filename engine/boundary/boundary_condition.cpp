@@ -75,6 +75,7 @@ State BoundaryCondition::state(real time, real dt, const Section& section, real 
       if (!(interior.depth > 0) || interior.normal_velocity >= c || interior.normal_velocity <= 0) return interior;
       return from_invariants(section, r_plus, memory.incoming, g);
     }
+    case Kind::interface: return interior;  // the coupler sets an interface's state (couple/port.hpp)
   }
   return interior;
 }

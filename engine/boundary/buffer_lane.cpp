@@ -26,6 +26,42 @@ Conveyor::Plan Conveyor::advance(std::span<const real> beyond, real area, real i
   return plan;
 }
 
+Conveyor::Plan Conveyor::advance_fed(std::span<const real> beyond, real area, real volume, real depth,
+                                     real spacing) {
+  if (!(volume_ > 0)) volume_ = std::max(area, real(1e-12)) * spacing;
+  fed_phase_ += volume / volume_;
+  Plan plan;
+  // Only whole fed particle volumes enter; a lane particle that drifted over the line without
+  // one is laid back (the buffer's kinematics are not the ledger).
+  while (plan.entered < beyond.size() && fed_phase_ >= 1) {
+    ++plan.entered;
+    fed_phase_ -= 1;
+  }
+  if (!(area > 0)) return plan;  // a dry buffer: the lane empties, the pending volume waits
+  const real lane_spacing = volume_ / area;
+  const auto wanted = static_cast<std::size_t>(std::ceil(depth / lane_spacing)) + 1;
+  plan.kept = std::min(wanted, beyond.size() - plan.entered);
+  // A short lane (more pending than particles) lays its first particle on the line.
+  const real phase = std::min(fed_phase_, real(1));
+  for (std::size_t k = 0; k < wanted; ++k) plan.positions.push_back((static_cast<real>(k) + 1 - phase) * lane_spacing);
+  return plan;
+}
+
+GivingLane relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
+                             real spacing) {
+  GivingLane lane;
+  if (!(area > 0)) return lane;
+  real at = beyond.empty() ? -1 : std::max(beyond[0], real(0));
+  for (std::size_t k = 0; k < beyond.size(); ++k) {
+    if (k > 0) at += 0.5 * (volume[k - 1] + volume[k]) / area;
+    if (at > depth) break;
+    lane.positions.push_back(at);
+    ++lane.kept;
+  }
+  for (real b : buffer_fill(lane.kept ? lane.positions.back() : -1, spacing, depth)) lane.positions.push_back(b);
+  return lane;
+}
+
 std::vector<real> buffer_fill(real outermost, real spacing, real depth) {
   std::vector<real> beyond;
   for (real b = outermost < 0 ? 0.5 * spacing : outermost + spacing; b <= depth; b += spacing) beyond.push_back(b);

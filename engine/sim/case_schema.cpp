@@ -95,6 +95,9 @@ TableSpec build_schema() {
       string_key("shape", "section shape").one_of({"rectangular", "trapezoidal", "surveyed"}),
       real_key("bottom_width", "m", "bottom width (rectangular, trapezoidal)", 1.0).at_least(0),
       real_key("side_slope", "1", "bank slope, horizontal per vertical (trapezoidal)", 0.0).at_least(0),
+      string_key("walls", "rectangular: rough walls add to the wetted perimeter; smooth walls take no friction "
+                          "(R = A / bottom width, as a 2D region's free-slip walls)", "rough")
+          .one_of({"rough", "smooth"}),
       pair_list_key("points", "m", "surveyed section: (y across, z elevation) points, y increasing", {}),
       real_key("invert", "m", "bed (invert) elevation at the station", 0.0)};
 
@@ -194,9 +197,19 @@ TableSpec build_schema() {
                   integer_key("samples", "1", "number of sample points", 1001).at_least(2),
                   real_list_key("times", "s", "times at which the profile is written")};
 
+  TableSpec interface{.name = "interface",
+                      .description = "a 1D-2D interface: a reach end joined to a straight edge of a region's outline "
+                                     "(couple/coupler.hpp); the reach's section must match the edge"};
+  interface.keys = {string_key("name", "interface name: probes/boundary_<name>_1d.csv and _2d.csv"),
+                    string_key("reach", "the reach whose end it joins"),
+                    string_key("end", "which end of the reach").one_of({"upstream", "downstream"}),
+                    string_key("region", "the region whose edge it joins"),
+                    integer_key("edge", "1", "outline edge index of the region: edge k runs from point k to point k+1")
+                        .at_least(0)};
+
   TableSpec root{.name = "", .description = "a sphswe case file"};
   root.tables = {case_table, time, physics, neighbour, output};
-  root.table_arrays = {reach, region, gauge, profile};
+  root.table_arrays = {reach, region, interface, gauge, profile};
   return root;
 }
 

@@ -16,7 +16,7 @@ StageSpec model_stage(const std::string& key, StepPhase phase, const StepContext
                                                                   : bodies.rates);
   switch (phase) {
     case StepPhase::neighbours:
-      return {f("neighbours"), {f("state"), "step"}, {f("order"), f("state"), f("state0"), f("rates"), f("derived")},
+      return {f("neighbours"), {f("state"), f("ports"), "step"}, {f("order"), f("state"), f("state0"), f("rates"), f("derived")},
               std::move(body)};
     case StepPhase::predict:
       return {f("predict"), {f("rates"), f("order"), "step"}, {f("state"), f("state0")}, std::move(body)};

@@ -27,7 +27,10 @@ namespace {
 swe1d::CrossSection section_from(const io::Params& station) {
   const std::string& shape = station.string("shape");
   try {
-    if (shape == "rectangular") return swe1d::CrossSection::rectangular(station.real("bottom_width"));
+    if (station.was_given("walls") && shape != "rectangular")
+      station.fail("walls", "goes with shape = \"rectangular\" only");
+    if (shape == "rectangular")
+      return swe1d::CrossSection::rectangular(station.real("bottom_width"), station.string("walls") == "smooth");
     if (shape == "trapezoidal") {
       const real slope = station.real("side_slope");
       return swe1d::CrossSection::trapezoidal(station.real("bottom_width"), slope, slope);
@@ -222,6 +225,15 @@ std::unique_ptr<swe1d::ReachModel> build_reach_model(const io::Params& root) {
       const real fall = upstream ? reach->end_slope(true, ds) : -reach->end_slope(false, ds);
       slot = boundary_condition_from(b, setup.manning, fall);
     }
+    for (const io::Params& link : root.table_array("interface")) {
+      if (link.string("reach") != reach->name()) continue;
+      const bool upstream = link.string("end") == "upstream";
+      auto& slot = upstream ? setup.upstream_boundary : setup.downstream_boundary;
+      if (slot) link.fail("end", "the " + link.string("end") + " end of reach '" + reach->name() + "' already has a boundary");
+      slot = boundary::BoundaryCondition{};
+      slot->name = link.string("name") + "_1d";
+      slot->kind = boundary::Kind::interface;
+    }
     setups.push_back(setup);
   }
   return std::make_unique<swe1d::ReachModel>(std::move(setups), config);
@@ -365,6 +377,22 @@ std::unique_ptr<swe2d::RegionModel> build_region_model(const io::Params& root) {
       const real fall = (setup.bed->elevation(mid[0] + step * in[0], mid[1] + step * in[1]) - setup.bed->elevation(mid[0], mid[1])) / step;
       setup.open_edges.push_back({edge, boundary_condition_from(b, setup.manning, fall)});
     }
+    for (const io::Params& link : root.table_array("interface")) {
+      if (link.string("region") != setup.name) continue;
+      const auto& edges = setup.domain->outer().edges();
+      const auto edge = static_cast<std::size_t>(link.integer("edge"));
+      if (edge >= edges.size())
+        link.fail("edge", "region '" + setup.name + "' has only " + std::to_string(edges.size()) + " outline edges (0 to " +
+                              std::to_string(edges.size() - 1) + ")");
+      if (edges[edge].arc) link.fail("edge", "edge " + std::to_string(edge) + " is an arc; an interface needs a straight edge");
+      if (table.string("wall") != "dummy") link.fail("edge", "interfaces need wall = \"dummy\" on the region's outline");
+      for (const swe2d::OpenEdgeSetup& other : setup.open_edges)
+        if (other.edge == edge) link.fail("edge", "edge " + std::to_string(edge) + " already has a boundary");
+      boundary::BoundaryCondition bc;
+      bc.name = link.string("name") + "_2d";
+      bc.kind = boundary::Kind::interface;
+      setup.open_edges.push_back({edge, bc});
+    }
     setups.push_back(std::move(setup));
   }
   for (std::size_t r = 0; r < setups.size(); ++r)
@@ -473,11 +501,20 @@ Simulation::Simulation(const io::CaseFile& case_file) : case_file_(case_file) {
           b.fail("name", "another open boundary is already named '" + b.string("name") + "'");
         boundary_names.push_back(b.string("name"));
       }
+  for (const io::Params& link : root.table_array("interface")) {
+    for (const char* side : {"_1d", "_2d"})
+      if (std::find(boundary_names.begin(), boundary_names.end(), link.string("name") + side) != boundary_names.end())
+        link.fail("name", "an open boundary or interface is already named '" + link.string("name") + side + "'");
+    if (std::find(boundary_names.begin(), boundary_names.end(), link.string("name")) != boundary_names.end())
+      link.fail("name", "another interface is already named '" + link.string("name") + "'");
+    boundary_names.push_back(link.string("name"));
+    boundary_names.push_back(link.string("name") + "_1d");
+    boundary_names.push_back(link.string("name") + "_2d");
+  }
   if (auto reaches = build_reach_model(root)) models_.push_back(std::move(reaches));
   if (auto regions = build_region_model(root)) models_.push_back(std::move(regions));
   if (models_.empty()) root.fail("", "the case has no model: add at least one [[reach]] or [[region]]");
-  // Probes are resolved (and checked) here, so `sphswe check` catches bad ones; run() only
-  // opens their files. Only 1D models exist so far: they sample at (reach, s).
+  build_coupler(root);
   // Probes are resolved (and checked) here, so `sphswe check` catches bad ones; run() only
   // opens their files. A probe names a reach (1D, sampled at chainage s) or a region (2D,
   // sampled at x, y).
@@ -582,22 +619,65 @@ std::string Simulation::describe() const {
   return out.str();
 }
 
-void Simulation::build_graph() {
-  // One step: neighbours -> predict -> [couple] -> rates_mid -> correct -> [couple] -> rates_end.
-  // Stages of different models share no fields, so the graph lets them run side by side.
-  // The coupler nodes exchange interface states (issue: 1D-2D coupler); with no interface
-  // they are empty and cost one task each.
-  auto coupler = [](const char* name) {
-    return StageSpec{name, {"1d.state", "2d.state"}, {"interface"}, [] {}};
-  };
-  for (StepPhase phase : {StepPhase::neighbours, StepPhase::predict, StepPhase::rates_mid, StepPhase::correct,
-                          StepPhase::rates_end}) {
-    for (auto& m : models_) graph_.add_stage(m->stage(phase, context_));
-    if (phase == StepPhase::predict) graph_.add_stage(coupler("couple_mid"));
-    if (phase == StepPhase::correct) graph_.add_stage(coupler("couple_end"));
+void Simulation::build_coupler(const io::Params& root) {
+  const std::vector<io::Params> tables = root.table_array("interface");
+  if (tables.empty()) return;
+  swe1d::ReachModel* reaches = nullptr;
+  swe2d::RegionModel* regions = nullptr;
+  for (const auto& m : models_) {
+    if (!reaches) reaches = dynamic_cast<swe1d::ReachModel*>(m.get());
+    if (!regions) regions = dynamic_cast<swe2d::RegionModel*>(m.get());
   }
+  std::vector<couple::InterfaceLink> links;
+  for (const io::Params& t : tables) {
+    if (!reaches) t.fail("reach", "the case has no [[reach]]");
+    if (!regions) t.fail("region", "the case has no [[region]]");
+    std::size_t r = 0, g = 0;
+    try {
+      r = reaches->reach_index(t.string("reach"));
+    } catch (const InputError& e) {
+      t.fail("reach", e.what());
+    }
+    try {
+      g = regions->region_index(t.string("region"));
+    } catch (const InputError& e) {
+      t.fail("region", e.what());
+    }
+    // The reach's section must be the 2D channel's: its top width equals the edge's length.
+    const swe1d::Reach& reach = reaches->reach(r);
+    const real s_end = t.string("end") == "upstream" ? 0 : reach.length();
+    const real width = reach.sections().top_width(reach.sections().blend_at(s_end), 0.5);
+    const real length = regions->region(g).domain->outer().edges()[static_cast<std::size_t>(t.integer("edge"))].length();
+    if (std::abs(width - length) > 0.02 * length) {
+      std::ostringstream msg;
+      msg << "the section of reach '" << reach.name() << "' at its " << t.string("end") << " end is " << number_text(width)
+          << " m wide (top width at 0.5 m depth) but edge " << t.integer("edge") << " of region '"
+          << regions->region(g).name << "' is " << number_text(length) << " m long; they must match within 2 %";
+      t.fail("edge", msg.str());
+    }
+    links.push_back({t.string("name"), reaches, t.string("name") + "_1d", regions, t.string("name") + "_2d"});
+  }
+  coupler_ = std::make_unique<couple::Coupler>(std::move(links));
+}
+
+void Simulation::build_graph() {
+  // One step: neighbours -> predict -> rates_mid -> correct -> rates_end [-> couple].
+  // Stages of different models share no fields, so the graph lets them run side by side. The
+  // coupler (couple/coupler.hpp) follows both models' end rates and fills the ports the next
+  // step's neighbour updates read; a case without interfaces has no coupler node.
+  for (StepPhase phase : {StepPhase::neighbours, StepPhase::predict, StepPhase::rates_mid, StepPhase::correct,
+                          StepPhase::rates_end})
+    for (auto& m : models_) graph_.add_stage(m->stage(phase, context_));
+  if (coupler_) graph_.add_stage(coupler_->stage());
   graph_.build();
   graph_built_ = true;
+}
+
+std::vector<std::pair<std::string, double>> Simulation::stage_seconds() const {
+  std::vector<std::pair<std::string, double>> out;
+  if (!graph_built_) return out;
+  for (std::size_t k = 0; k < graph_.stage_count(); ++k) out.emplace_back(graph_.stage(k).name, graph_.stage_seconds(k));
+  return out;
 }
 
 std::string Simulation::describe_stage_graph() {
@@ -626,6 +706,11 @@ RunSummary Simulation::run(const RunOptions& options) {
   for (auto& m : models_) {
     m->initialise();
     model_view.push_back(m.get());
+  }
+  if (coupler_) {
+    // The interface buffers need the other model's state before the first rates.
+    coupler_->exchange();
+    for (auto& m : models_) m->initialise();
   }
   auto count_particles = [&] {
     particles_1d = particles_2d = 0;

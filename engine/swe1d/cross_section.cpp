@@ -55,12 +55,13 @@ CrossSection::Piece survey_at(const std::vector<std::array<real, 2>>& yz, real d
 
 }  // namespace
 
-CrossSection CrossSection::rectangular(real bottom_width) {
+CrossSection CrossSection::rectangular(real bottom_width, bool smooth_walls) {
   if (!(std::isfinite(bottom_width) && bottom_width > 0))
     throw InputError("rectangular cross-section: bottom width must be a finite number > 0, got " + number_text(bottom_width));
   CrossSection c;
   c.kind_ = Kind::rectangular;
-  c.pieces_ = {{0, 0, bottom_width, 0, 0, bottom_width, 2}};
+  c.wall_perimeter_rate_ = smooth_walls ? 0 : 2;
+  c.pieces_ = {{0, 0, bottom_width, 0, 0, bottom_width, c.wall_perimeter_rate_}};
   return c;
 }
 
@@ -216,7 +217,7 @@ SectionTable::SectionTable(const CrossSection& section, real d_max, std::size_t 
   const real L = d_max - before.d;
   // Past d_max: vertical walls at the top width reached there (A linear, P grows by 2 per metre).
   cells_[last_] = {d_max, section.area(d_max), before.B + before.dB * L, 0, section.thrust(d_max),
-                   section.wetted_perimeter(d_max), 2};
+                   section.wetted_perimeter(d_max), section.wall_perimeter_rate()};
 
   // Bins uniform in sqrt(A): about one node per bin for rectangles (A ~ d) and V shapes (A ~ d^2) alike.
   const std::size_t bins = 2 * last_;

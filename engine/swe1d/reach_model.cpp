@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "sphswe/core/error.hpp"
 #include "sphswe/neighbour/traversal.hpp"
@@ -131,6 +132,8 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
       end.reach = r;
       end.upstream = upstream;
       end.condition = &*condition;
+      end.coupled = condition->kind == boundary::Kind::interface;
+      end.port.spacing = reaches_[r].spacing;
       open_ends_.push_back(end);
     }
   }
@@ -885,6 +888,9 @@ real ReachModel::stored_volume() const {
   const real *m = store_.data(f_.m), *role = store_.data(f_.role);
   for (std::size_t i = 0; i < store_.size(); ++i)
     if (role[i] == 0) total += m[i];
+  // Received at an interface and not yet entered (less than one particle per end).
+  for (const OpenEnd& end : open_ends_)
+    if (end.coupled) total += end.port.pending();
   return total;
 }
 
@@ -925,6 +931,28 @@ std::vector<real> ReachModel::sample(const sim::ProbePoint& point) const {
   // Below a third of a full neighbourhood the point is taken as dry (beyond a shoreline).
   if (weight < 0.3) return dry;
   return {wd / weight, wl / weight, wu / weight, wa / weight, wq / weight, zb};
+}
+
+couple::Port* ReachModel::interface_port(const std::string& name) {
+  for (OpenEnd& end : open_ends_)
+    if (end.coupled && end.condition->name == name) return &end.port;
+  return nullptr;
+}
+
+std::vector<couple::PortState> ReachModel::sample_inside(const std::string& name, std::span<const real> inside) const {
+  const OpenEnd* end = nullptr;
+  for (const OpenEnd& e : open_ends_)
+    if (e.coupled && e.condition->name == name) end = &e;
+  if (!end) throw std::logic_error("1D model: no interface named '" + name + "'");
+  const Reach& reach = *reaches_[end->reach].reach;
+  std::vector<couple::PortState> out;
+  out.reserve(inside.size());
+  for (real distance : inside) {
+    // probe_columns(): d, level, u, A, Q, zb
+    const std::vector<real> v = sample({reach.name(), end->upstream ? distance : reach.length() - distance});
+    out.push_back({v[3], v[1], end->upstream ? -v[2] : v[2]});
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -977,13 +1005,33 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
                                   [&sections, blend](real e) { return std::max(sections.top_width(blend, e), real(1e-12)); },
                                   [&sections, blend](real e) { return sections.hydraulic_radius(blend, e); }};
   const real zb = reach.bed(blend, s_end);
+  // Deep enough for the largest kernel support that reaches across the line.
+  end.buffer_depth = 2 * std::max(h_near, config_.h_factor * reaches_[r].spacing) + reaches_[r].spacing;
+  if (end.coupled) {  // the other model's state at the line (the coupler's stations)
+    end.port.buffer_depth = end.buffer_depth;
+    const couple::PortState p = end.port.at(0);
+    end.area = p.area;
+    end.level = p.level;
+    end.depth = std::max(p.level - zb, real(0));
+    end.velocity = -inward * p.outward_velocity;
+    return;
+  }
   const boundary::State b = end.condition->state(time, elapsed, section, zb, interior, config_.gravity, end.memory);
   end.depth = b.depth;
   end.area = b.depth > 0 ? sections.area(blend, b.depth) : 0;
   end.velocity = -inward * b.normal_velocity;
   end.level = zb + b.depth;
-  // Deep enough for the largest kernel support that reaches across the line.
-  end.buffer_depth = 2 * std::max(h_near, config_.h_factor * reaches_[r].spacing) + reaches_[r].spacing;
+}
+
+void ReachModel::buffer_state(const OpenEnd& end, real beyond, real& area, real& velocity) const noexcept {
+  area = end.area;
+  velocity = end.velocity;
+  if (!end.coupled) return;
+  // Interface buffers carry the other model's state where they sit (the overlap of the two).
+  const couple::PortState p = end.port.at(beyond);
+  if (!(p.area > 0)) return;
+  area = p.area;
+  velocity = (end.upstream ? -1 : 1) * p.outward_velocity;
 }
 
 void ReachModel::apply_boundary_states() {
@@ -997,9 +1045,9 @@ void ReachModel::apply_boundary_states() {
     if (e < 0) continue;
     const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
     if (!(end.area > 0)) continue;
-    u[i] = end.velocity;
-    A[i] = end.area;
-    h[i] = std::min(std::max(config_.h_factor * m[i] / end.area, h_floor_[end.reach]), h_cap_);
+    const real s = store_.data(f_.sg)[i] - offset_[end.reach];
+    buffer_state(end, end.upstream ? -s : s - reaches_[end.reach].reach->length(), A[i], u[i]);
+    h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[end.reach]), h_cap_);
   }
 }
 
@@ -1016,6 +1064,7 @@ void ReachModel::update_open_boundaries(real time) {
   const real* m = store_.data(f_.m);
   // Per end: its buffer particles with their distance beyond the end (-1: crossed inside).
   std::vector<std::vector<std::pair<real, ParticleIndex>>> lanes(open_ends_.size());
+  std::vector<real> given_now(open_ends_.size(), 0);  // interfaces: volume given in this step
   for (std::size_t i = 0; i < n; ++i) {
     if (store_.is_marked(i)) continue;
     const std::size_t r = reach_of(i);
@@ -1025,7 +1074,9 @@ void ReachModel::update_open_boundaries(real time) {
       if (e < 0) continue;
       role[i] = 1;  // water that crossed an open end leaves the reach here
       --water_count_;
-      open_ends_[static_cast<std::size_t>(e)].outflow += m[i];
+      OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
+      (end.coupled ? end.port.given : end.outflow) += m[i];
+      if (end.coupled) given_now[static_cast<std::size_t>(e)] += m[i];
     }
     // A buffer particle inside the reach came from the nearer end.
     const int lane = e >= 0 ? e : end_index_[r][s < 0.5 * length ? 0 : 1];
@@ -1037,17 +1088,33 @@ void ReachModel::update_open_boundaries(real time) {
     OpenEnd& end = open_ends_[e];
     const ReachSetup& setup = reaches_[end.reach];
     const real length = setup.reach->length(), spacing = setup.spacing;
+    end.port.lump = std::max(end.port.lump, given_now[e]);
     std::vector<std::pair<real, ParticleIndex>>& lane = lanes[e];
     std::sort(lane.begin(), lane.end());
     std::vector<real> beyond(lane.size());
     for (std::size_t k = 0; k < lane.size(); ++k) beyond[k] = lane[k].first;
     const real inward_speed = end.upstream ? end.velocity : -end.velocity;
-    const bool conveyor = end.condition->imposes_inflow();
+    // An interface receives through a conveyor fed by the volume the other model gave.
+    const bool receiving = end.coupled && inward_speed > 0;
+    const bool conveyor = end.condition->imposes_inflow() || receiving;
     boundary::Conveyor::Plan plan;
     real volume = end.area * spacing;
-    if (conveyor) {
+    if (receiving) {
+      const real taken = end.port.take(end.area * inward_speed * elapsed[e], elapsed[e], 4 * spacing / inward_speed);
+      plan = end.conveyor.advance_fed(beyond, end.area, taken, end.buffer_depth, spacing);
+      volume = end.conveyor.particle_volume();
+    } else if (conveyor) {
       plan = end.conveyor.advance(beyond, end.area, inward_speed, elapsed[e], end.buffer_depth, spacing);
       volume = end.conveyor.particle_volume();
+    } else if (end.coupled) {
+      // Giving: what crossed in goes (below), the rest is re-laid at the other model's density.
+      while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
+      std::vector<real> volumes;
+      for (std::size_t k = plan.entered; k < lane.size(); ++k) volumes.push_back(m[lane[k].second]);
+      boundary::GivingLane giving = boundary::relay_giving_lane(std::span(beyond).subspan(plan.entered), volumes,
+                                                                end.area, end.buffer_depth, spacing);
+      plan.kept = giving.kept;
+      plan.positions = std::move(giving.positions);
     } else {
       // Stage, rating, free: buffer that crossed in enters, buffer beyond the strip goes; where
       // the boundary velocity points inwards, or the buffer is empty, it is filled up.
@@ -1063,9 +1130,18 @@ void ReachModel::update_open_boundaries(real time) {
     }
     for (std::size_t k = 0; k < plan.entered; ++k) {
       const ParticleIndex i = lane[k].second;
+      if (end.coupled && !receiving) {  // an interface's buffer is the other model's water: it never enters unfed
+        store_.mark_for_removal(i);
+        continue;
+      }
       role[i] = 0;  // crosses the end: water, counted at the line
       ++water_count_;
-      end.inflow += m[i];
+      if (receiving) {
+        store_.data(f_.m)[i] = volume;  // exactly one conveyor volume per entry (Conveyor::advance_fed)
+        end.port.entered += volume;
+      } else {
+        end.inflow += m[i];
+      }
       if (lane[k].first >= 0) {  // a conveyor's kinematics left it a hair short of the line
         const real inside = 1e-6 * spacing;
         sg[i] = offset_[end.reach] + (end.upstream ? inside : length - inside);
@@ -1089,11 +1165,12 @@ void ReachModel::update_open_boundaries(real time) {
         store_.data(f_.inv_l)[i] = 1;
         store_.data(f_.inv_lbar)[i] = 1;
       }
-      if (fresh || conveyor)  // conveyors re-lay their particles; other lanes keep them where they moved
+      if (fresh || conveyor || end.coupled)  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
         sg[i] = offset_[end.reach] + (end.upstream ? -plan.positions[k] : length + plan.positions[k]);
-      u[i] = end.velocity;
-      A[i] = end.area;
-      h[i] = std::min(std::max(config_.h_factor * m[i] / end.area, h_floor_[end.reach]), h_cap_);
+      if (receiving) store_.data(f_.m)[i] = volume;
+      const real s = sg[i] - offset_[end.reach];
+      buffer_state(end, end.upstream ? -s : s - length, A[i], u[i]);
+      h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[end.reach]), h_cap_);
     }
   }
 }
@@ -1103,6 +1180,7 @@ sim::BoundaryTotals ReachModel::boundary_totals() const {
   for (const OpenEnd& end : open_ends_) {
     totals.inflow += end.inflow;
     totals.outflow += end.outflow;
+    if (end.coupled) totals.exchange += end.port.exchange();
   }
   return totals;
 }
@@ -1111,7 +1189,8 @@ std::vector<sim::BoundarySample> ReachModel::boundary_samples() const {
   std::vector<sim::BoundarySample> samples;
   for (const OpenEnd& end : open_ends_)
     samples.push_back({end.condition->name, end.depth, end.level,
-                       end.area * (end.upstream ? end.velocity : -end.velocity), end.inflow, end.outflow});
+                       end.area * (end.upstream ? end.velocity : -end.velocity),
+                       end.coupled ? end.port.entered : end.inflow, end.coupled ? end.port.given : end.outflow});
   return samples;
 }
 

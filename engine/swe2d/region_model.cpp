@@ -10,6 +10,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "sphswe/core/error.hpp"
 #include "sphswe/neighbour/traversal.hpp"
@@ -303,6 +304,8 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
       for (auto* v : {&seg.depth, &seg.normal_velocity, &seg.tangential_velocity}) v->assign(seg.columns, 0);
       seg.conveyors.resize(seg.columns);
       seg.memory.resize(seg.columns);
+      seg.coupled = open.condition.kind == boundary::Kind::interface;
+      seg.port.spacing = regions_[r].spacing;
       segments_.push_back(std::move(seg));
     }
   }
@@ -1254,14 +1257,53 @@ real RegionModel::stored_volume() const {
   const real *m = store_.data(f_.m), *kind = store_.data(f_.kind);
   for (std::size_t i = 0; i < store_.size(); ++i)
     if (kind[i] == fluid_kind) total += m[i];
+  // Received at an interface and not yet entered (less than one particle per column).
+  for (const OpenSegment& seg : segments_)
+    if (seg.coupled) total += seg.port.pending();
   return total;
+}
+
+couple::Port* RegionModel::interface_port(const std::string& name) {
+  for (OpenSegment& seg : segments_)
+    if (seg.coupled && seg.condition->name == name) return &seg.port;
+  return nullptr;
+}
+
+std::vector<couple::PortState> RegionModel::sample_inside(const std::string& name, std::span<const real> inside) const {
+  const OpenSegment* seg = nullptr;
+  for (const OpenSegment& s : segments_)
+    if (s.coupled && s.condition->name == name) seg = &s;
+  if (!seg) throw std::logic_error("2D model: no interface named '" + name + "'");
+  std::vector<couple::PortState> out;
+  out.reserve(inside.size());
+  for (real distance : inside) {
+    // Across the edge at the column middles: depth and discharge integrated over the width;
+    // the buffers count (they hold the other model's water in the overlap).
+    couple::PortState p;
+    real q = 0, wet_width = 0, level = 0;
+    for (std::size_t c = 0; c < seg->columns; ++c) {
+      const real a = (static_cast<real>(c) + 0.5) * seg->column_width;
+      const real px = seg->start[0] + a * seg->tangent[0] - distance * seg->outward[0];
+      const real py = seg->start[1] + a * seg->tangent[1] - distance * seg->outward[1];
+      const FluidSample f = sample_fluid(seg->region, px, py, true);
+      if (f.weight < 0.3) continue;  // dry, as sample()
+      p.area += f.d * seg->column_width;
+      q += f.d * (f.u * seg->outward[0] + f.v * seg->outward[1]) * seg->column_width;
+      level += f.level * seg->column_width;
+      wet_width += seg->column_width;
+    }
+    if (wet_width > 0) p.level = level / wet_width;
+    if (p.area > 0) p.outward_velocity = q / p.area;
+    out.push_back(p);
+  }
+  return out;
 }
 
 sim::ProbeColumns RegionModel::probe_columns() const {
   return {{"d", "level", "u", "v", "speed", "zb"}, {"m", "m", "m/s", "m/s", "m/s", "m"}};
 }
 
-RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real py) const {
+RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real py, bool with_buffer) const {
   // Normalised kernel sums (Shepard) over the fluid of region r at (px, py).
   FluidSample out;
   if (store_.size() == 0) return out;
@@ -1279,7 +1321,7 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
       if (cell >= grid.cell_count()) continue;
       const IndexRange range = grid.cell(cell);
       for (ParticleIndex j = range.begin; j < range.end; ++j) {
-        if (kind[j] != fluid_kind || region_of(j) != r) continue;
+        if ((kind[j] != fluid_kind && !(with_buffer && kind[j] == buffer_kind)) || region_of(j) != r) continue;
         const real w = V[j] * Kernel::value(std::hypot(px - x[j], py - y[j]), 1 / h[j]);
         if (w > 0) out.h_max = std::max(out.h_max, h[j]);
         out.weight += w;
@@ -1415,7 +1457,17 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     interior[k] = {f.d, f.u * seg.outward[0] + f.v * seg.outward[1]};
     tangential[k] = f.u * seg.tangent[0] + f.v * seg.tangent[1];
   }
-  if (kind == K::discharge) {
+  if (seg.coupled) {
+    // An interface: the other model's level and velocity at the line (the coupler's stations).
+    const couple::PortState p = seg.port.at(0);
+    for (std::size_t k = 0; k < seg.columns; ++k) {
+      const real a = (static_cast<real>(k) + 0.5) * seg.column_width;
+      const real zb = setup.bed->elevation(seg.start[0] + a * seg.tangent[0], seg.start[1] + a * seg.tangent[1]);
+      seg.depth[k] = p.area > 0 ? std::max(p.level - zb, real(0)) : 0;
+      seg.normal_velocity[k] = p.outward_velocity;
+      seg.tangential_velocity[k] = 0;
+    }
+  } else if (kind == K::discharge) {
     // One inflow speed for the whole edge: the discharge spread by depth (characteristic.hpp).
     const real speed = boundary::segment_inflow_speed(
         seg.condition->discharge(time),
@@ -1439,6 +1491,7 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     }
   }
   seg.buffer_depth = std::min(2 * std::max(h_near, h_nominal) + setup.spacing, 2 * h_cap_ + 2 * setup.spacing);
+  seg.port.buffer_depth = seg.buffer_depth;
 }
 
 void RegionModel::update_open_boundaries(real time) {
@@ -1456,6 +1509,7 @@ void RegionModel::update_open_boundaries(real time) {
   // edge (-1: crossed inside).
   std::vector<std::vector<std::vector<std::pair<real, ParticleIndex>>>> lanes(segments_.size());
   for (std::size_t k = 0; k < segments_.size(); ++k) lanes[k].resize(segments_[k].columns);
+  std::vector<real> given_now(segments_.size(), 0);  // interfaces: volume given in this step
   auto nearest_segment = [&](std::size_t region, geometry::Point p, real& along) {
     // For a buffer particle that crossed back inside: the segment whose line is nearest.
     int best = -1;
@@ -1482,7 +1536,9 @@ void RegionModel::update_open_boundaries(real time) {
       if (k < 0) continue;
       kind[i] = buffer_kind;  // fluid that crossed an open edge leaves the region here
       --fluid_count_;
-      segments_[static_cast<std::size_t>(k)].outflow += m[i];
+      OpenSegment& seg = segments_[static_cast<std::size_t>(k)];
+      (seg.coupled ? seg.port.given : seg.outflow) += m[i];
+      if (seg.coupled) given_now[static_cast<std::size_t>(k)] += m[i];
     }
     if (k < 0) {
       k = nearest_segment(r, {x[i], y[i]}, along);
@@ -1497,7 +1553,17 @@ void RegionModel::update_open_boundaries(real time) {
     OpenSegment& seg = segments_[k];
     const RegionSetup& setup = regions_[seg.region];
     const real dx = setup.spacing, w = seg.column_width;
-    const bool conveyor = seg.condition->imposes_inflow();
+    // An interface receives through conveyors fed by the volume the other model gave, spread
+    // over the columns by their flow area (one velocity across the edge, as the reach has).
+    const bool receiving = seg.coupled && -seg.port.at(0).outward_velocity > 0;
+    const bool conveyor = seg.condition->imposes_inflow() || receiving;
+    seg.port.lump = std::max(seg.port.lump, given_now[k]);
+    real fed = 0, fed_area = 0;
+    if (receiving) {
+      for (std::size_t c = 0; c < seg.columns; ++c) fed_area += seg.depth[c] * w;
+      const real inward_speed = -seg.port.at(0).outward_velocity;
+      fed = seg.port.take(fed_area * inward_speed * elapsed[k], elapsed[k], 4 * dx / inward_speed);
+    }
     for (std::size_t c = 0; c < seg.columns; ++c) {
       const real d = seg.depth[c], area = d * w, inward_speed = -seg.normal_velocity[c];
       std::vector<std::pair<real, ParticleIndex>>& lane = lanes[k][c];
@@ -1506,9 +1572,22 @@ void RegionModel::update_open_boundaries(real time) {
       for (std::size_t j = 0; j < lane.size(); ++j) beyond[j] = lane[j].first;
       boundary::Conveyor::Plan plan;
       real volume = area * dx;
-      if (conveyor) {
+      if (receiving) {
+        const real share = fed_area > 0 ? area / fed_area : real(1) / static_cast<real>(seg.columns);
+        plan = seg.conveyors[c].advance_fed(beyond, area, fed * share, seg.buffer_depth, dx);
+        volume = seg.conveyors[c].particle_volume();
+      } else if (conveyor) {
         plan = seg.conveyors[c].advance(beyond, area, inward_speed, elapsed[k], seg.buffer_depth, dx);
         volume = seg.conveyors[c].particle_volume();
+      } else if (seg.coupled) {
+        // Giving: as in 1D, re-laid at the other model's density (buffer_lane.hpp).
+        while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
+        std::vector<real> volumes;
+        for (std::size_t j = plan.entered; j < lane.size(); ++j) volumes.push_back(m[lane[j].second]);
+        boundary::GivingLane giving =
+            boundary::relay_giving_lane(std::span(beyond).subspan(plan.entered), volumes, area, seg.buffer_depth, dx);
+        plan.kept = giving.kept;
+        plan.positions = std::move(giving.positions);
       } else {
         // Stage, rating, free: as in 1D (buffer_lane.hpp).
         while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
@@ -1522,11 +1601,23 @@ void RegionModel::update_open_boundaries(real time) {
             plan.positions.push_back(b);
       }
       const real a = (static_cast<real>(c) + 0.5) * w;
+      const real column_bed =
+          seg.coupled ? setup.bed->elevation(seg.start[0] + a * seg.tangent[0], seg.start[1] + a * seg.tangent[1]) : 0;
       for (std::size_t j = 0; j < plan.entered; ++j) {
         const ParticleIndex i = lane[j].second;
+        if (seg.coupled && !receiving) {  // an interface's buffer is the other model's water: it never enters unfed
+          store_.mark_for_removal(i);
+          continue;
+        }
         kind[i] = fluid_kind;  // crosses the edge: fluid, counted at the line
         ++fluid_count_;
-        seg.inflow += m[i];
+        if (receiving) {
+          store_.data(f_.m)[i] = volume;  // exactly one conveyor volume per entry (Conveyor::advance_fed)
+          store_.data(f_.V)[i] = volume / store_.data(f_.d)[i];
+          seg.port.entered += volume;
+        } else {
+          seg.inflow += m[i];
+        }
         if (lane[j].first >= 0) {  // a conveyor's kinematics left it a hair short of the line
           const real inside = 1e-6 * dx;
           x[i] = seg.start[0] + a * seg.tangent[0] - inside * seg.outward[0];
@@ -1555,13 +1646,24 @@ void RegionModel::update_open_boundaries(real time) {
           store_.data(f_.inv_lbar)[i] = 1;
           store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
         }
-        if (fresh || conveyor) {  // conveyors re-lay their particles; other lanes keep them where they moved
+        if (fresh || conveyor || seg.coupled) {  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
           x[i] = seg.start[0] + a * seg.tangent[0] + plan.positions[j] * seg.outward[0];
           y[i] = seg.start[1] + a * seg.tangent[1] + plan.positions[j] * seg.outward[1];
         }
         depth[i] = d;
         u[i] = un * seg.outward[0] + ut * seg.tangent[0];
         v[i] = un * seg.outward[1] + ut * seg.tangent[1];
+        if (seg.coupled) {
+          // Interface buffers carry the other model's state where they sit (the overlap).
+          const real b = (x[i] - seg.start[0]) * seg.outward[0] + (y[i] - seg.start[1]) * seg.outward[1];
+          const couple::PortState p = seg.port.at(b);
+          if (p.area > 0) depth[i] = std::max(p.level - column_bed, real(1e-3) * d);
+          u[i] = p.outward_velocity * seg.outward[0];
+          v[i] = p.outward_velocity * seg.outward[1];
+          if (receiving) store_.data(f_.m)[i] = volume;
+          store_.data(f_.V)[i] = store_.data(f_.m)[i] / depth[i];
+          store_.data(f_.h)[i] = std::min(config_.h_factor * std::sqrt(store_.data(f_.V)[i]), h_cap_);
+        }
       }
     }
   }
@@ -1572,6 +1674,7 @@ sim::BoundaryTotals RegionModel::boundary_totals() const {
   for (const OpenSegment& seg : segments_) {
     totals.inflow += seg.inflow;
     totals.outflow += seg.outflow;
+    if (seg.coupled) totals.exchange += seg.port.exchange();
   }
   return totals;
 }
@@ -1588,7 +1691,8 @@ std::vector<sim::BoundarySample> RegionModel::boundary_samples() const {
                                                                      seg.start[1] + a * seg.tangent[1])) /
                static_cast<real>(seg.columns);
     }
-    samples.push_back({seg.condition->name, depth, level, q, seg.inflow, seg.outflow});
+    samples.push_back({seg.condition->name, depth, level, q, seg.coupled ? seg.port.entered : seg.inflow,
+                       seg.coupled ? seg.port.given : seg.outflow});
   }
   return samples;
 }

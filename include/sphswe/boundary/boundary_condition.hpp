@@ -15,6 +15,9 @@
 //                        the incoming invariant R- is held at the interior's R- averaged over T
 //                        (exponentially), so waves much shorter than T leave without reflecting
 //                        while the mean state follows the interior (a "Riemann" boundary).
+//   interface            one side of a 1D-2D interface ([[interface]]): the buffer takes the other
+//                        model's state and mass passes through the coupler (couple/port.hpp);
+//                        state() is not used for it.
 #include <array>
 #include <limits>
 #include <string>
@@ -24,7 +27,7 @@
 
 namespace sphswe::boundary {
 
-enum class Kind { discharge, stage, rating, normal_depth, supercritical_inflow, free };
+enum class Kind { discharge, stage, rating, normal_depth, supercritical_inflow, free, interface };
 
 /// A piecewise-linear function y(x) from (x, y) points, held constant beyond the ends.
 class Table {

@@ -29,12 +29,35 @@ class Conveyor {
     std::vector<real> positions;  ///< distances beyond the line: kept ones, then new ones
   };
   Plan advance(std::span<const real> beyond, real area, real inward_speed, real elapsed, real depth, real spacing);
+  /// One step of a conveyor fed by a volume rather than a flux (the receiving side of a 1D-2D
+  /// interface, couple/port.hpp): the phase advances by `volume` / m0 and one particle enters
+  /// per whole unit, so exactly the fed volume enters (the phase starts at one half, the
+  /// lattice's, so the first enters after half a volume); the lane is laid at spacing m0 / area
+  /// whether or not anything is fed. Entering particles must carry m0.
+  Plan advance_fed(std::span<const real> beyond, real area, real volume, real depth, real spacing);
+  /// Fed volume not yet entered, in units of m0 (advance_fed).
+  real pending() const noexcept { return fed_phase_; }
   /// The volume of the particles it creates (m^3; 0 before the first step).
   real particle_volume() const noexcept { return volume_; }
 
  private:
   real volume_ = 0, phase_ = 0.5, flux_ = 0;
+  real fed_phase_ = 0.5;  ///< advance_fed: fed volume not yet entered, over m0 (a lattice starts half a spacing out)
 };
+
+/// The giving side of a 1D-2D interface (couple/port.hpp): its lane's particles (distances
+/// `beyond` >= 0, ascending; volumes `volume`) re-laid outwards from the nearest one at spacing
+/// volume / `area`, the other model's density there. They carry the other model's velocity,
+/// which before a wave front arrives there is still the old one (at rest): moved with it they
+/// would stand in the way of the water that crosses, a wall for a step. Returns how many are
+/// kept (those within `depth`) and their positions, then, beyond the last, new ones one
+/// `spacing` apart (volume area x spacing) that fill the lane to `depth`.
+struct GivingLane {
+  std::size_t kept = 0;
+  std::vector<real> positions;
+};
+GivingLane relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
+                             real spacing);
 
 /// Distances beyond the line of the particles that fill a non-conveyor lane to `depth`, one
 /// `spacing` apart from its outermost particle (`outermost` < 0: an empty lane, from half a

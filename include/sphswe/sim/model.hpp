@@ -14,7 +14,10 @@
 #include <string>
 #include <vector>
 
+#include <span>
+
 #include "sphswe/core/particle_store.hpp"
+#include "sphswe/couple/port.hpp"
 #include "sphswe/sched/stage_graph.hpp"
 
 namespace sphswe::sim {
@@ -86,6 +89,15 @@ class Model {
   /// One entry per open boundary (none for closed models).
   virtual std::vector<BoundarySample> boundary_samples() const { return {}; }
 
+  /// The port of the interface boundary `name` ([[interface]]), or nullptr if it has none.
+  virtual couple::Port* interface_port(const std::string& /*name*/) { return nullptr; }
+  /// The model's water at distances `inside` from the line of interface boundary `name`,
+  /// integrated over the section; outward_velocity points out of this model.
+  virtual std::vector<couple::PortState> sample_inside(const std::string& /*name*/,
+                                                       std::span<const real> /*inside*/) const {
+    return {};
+  }
+
   /// Probe sampling (normalised kernel sums at points): gauge and profile columns.
   virtual ProbeColumns probe_columns() const = 0;
   /// Values of probe_columns() at a point: 1D models use (reach, s), 2D models (x, y).
@@ -99,7 +111,7 @@ struct StepBodies {
 
 /// The stage a particle model contributes for `phase`: named "<key>.<phase>", with the fields it
 /// reads and writes in the scheme above ("<key>.state", ".state0", ".rates", ".derived",
-/// ".order"; "step" is the driver's context), around the model's body for that phase, which is
+/// ".order", ".ports" the interface ports the coupler fills; "step" is the driver's context), around the model's body for that phase, which is
 /// handed `context` (owned by the driver, read when the stage runs).
 StageSpec model_stage(const std::string& key, StepPhase phase, const StepContext& context, const StepBodies& bodies);
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sphswe/couple/coupler.hpp"
 #include "sphswe/io/case_file.hpp"
 #include "sphswe/sched/stage_graph.hpp"
 #include "sphswe/sim/model.hpp"
@@ -46,10 +47,13 @@ class Simulation {
   std::string describe() const;
   /// The stage graph of a step, as "stage <- predecessors" lines.
   std::string describe_stage_graph();
+  /// Wall time spent in each stage of the step graph over the last run (s), by stage name.
+  std::vector<std::pair<std::string, double>> stage_seconds() const;
 
  private:
   struct Probes;
   void build_graph();
+  void build_coupler(const io::Params& root);
 
   /// A gauge or profile resolved from the case: where it samples.
   struct GaugeSite {
@@ -69,6 +73,7 @@ class Simulation {
   std::vector<ProfileLine> profile_lines_;
   std::string case_name_;
   std::vector<std::unique_ptr<Model>> models_;
+  std::unique_ptr<couple::Coupler> coupler_;  ///< none without [[interface]]
   StepContext context_;
   StageGraph graph_;
   bool graph_built_ = false;

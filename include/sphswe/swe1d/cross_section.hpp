@@ -40,8 +40,10 @@ class CrossSection {
  public:
   enum class Kind { rectangular, trapezoidal, surveyed };
 
-  /// Rectangle of the given bottom width (m, > 0).
-  static CrossSection rectangular(real bottom_width);
+  /// Rectangle of the given bottom width (m, > 0). Smooth walls take no friction: the wetted
+  /// perimeter is the bottom width alone (R = A / b = d), as a 2D region's free-slip walls
+  /// have it, so a reach can continue a 2D channel with the same friction (couple/coupler.hpp).
+  static CrossSection rectangular(real bottom_width, bool smooth_walls = false);
   /// Trapezoid: bottom width (m, >= 0) and side slopes (horizontal per vertical, >= 0); a
   /// triangle has bottom width 0, but bottom width and both slopes cannot all be 0.
   static CrossSection trapezoidal(real bottom_width, real side_slope_left, real side_slope_right);
@@ -66,6 +68,8 @@ class CrossSection {
   real bank_top_depth() const noexcept { return bank_top_depth_; }
   /// Surveyed sections: the elevation of the invert in the survey's datum (min z); else 0.
   real invert_elevation() const noexcept { return invert_elevation_; }
+  /// dP/dd of the vertical walls above the section: 2, or 0 for smooth walls.
+  real wall_perimeter_rate() const noexcept { return wall_perimeter_rate_; }
 
   /// The exact geometry is piecewise polynomial in d: between consecutive breakpoints (the
   /// distinct bed heights of a survey) B and P are linear. One piece, valid from depth `d` up
@@ -86,6 +90,7 @@ class CrossSection {
   std::vector<Piece> pieces_;  ///< pieces_[0].d = 0, increasing d
   real bank_top_depth_ = std::numeric_limits<real>::infinity();
   real invert_elevation_ = 0;
+  real wall_perimeter_rate_ = 2;
 };
 
 /// A CrossSection tabulated on N uniform depth nodes over [0, d_max], for O(1) queries.

@@ -115,6 +115,8 @@ class ReachModel final : public sim::Model {
   std::size_t water_particle_count() const override { return water_count_; }
   sim::ProbeColumns probe_columns() const override;
   std::vector<real> sample(const sim::ProbePoint& point) const override;
+  couple::Port* interface_port(const std::string& name) override;
+  std::vector<couple::PortState> sample_inside(const std::string& name, std::span<const real> inside) const override;
 
   /// Index of a reach by name; throws InputError if unknown.
   std::size_t reach_index(const std::string& name) const;
@@ -155,7 +157,11 @@ class ReachModel final : public sim::Model {
     real time = 0;                                     ///< time of the last update (s)
     boundary::Conveyor conveyor;                       ///< the buffer of an inflow end
     boundary::BoundaryCondition::Memory memory;        ///< the relaxed kinds' incoming invariant
+    bool coupled = false;                              ///< an interface: state and mass through `port`
+    couple::Port port;
   };
+  /// A buffer particle's area and velocity (along +s) `beyond` past its end.
+  void buffer_state(const OpenEnd& end, real beyond, real& area, real& velocity) const noexcept;
   /// Boundary states, conversions between water and buffer, removal and creation (header).
   void update_open_boundaries(real time);
   /// The boundary state of this step, `elapsed` after the last one.

@@ -167,6 +167,8 @@ class RegionModel final : public sim::Model {
   std::vector<sim::BoundarySample> boundary_samples() const override;
   sim::ProbeColumns probe_columns() const override;
   std::vector<real> sample(const sim::ProbePoint& point) const override;
+  couple::Port* interface_port(const std::string& name) override;
+  std::vector<couple::PortState> sample_inside(const std::string& name, std::span<const real> inside) const override;
 
   std::size_t region_index(const std::string& name) const;
   const RegionSetup& region(std::size_t r) const { return regions_[r]; }
@@ -221,6 +223,8 @@ class RegionModel final : public sim::Model {
     std::vector<boundary::Conveyor> conveyors;                     ///< per column of an inflow
     std::vector<boundary::BoundaryCondition::Memory> memory;       ///< per column: relaxed kinds
     real time = 0, inflow = 0, outflow = 0;  ///< time of the last update (s); cumulative volumes (m^3)
+    bool coupled = false;                    ///< an interface: state and mass through `port`
+    couple::Port port;
   };
   void place_open_boundary_walls(std::size_t r);
   void update_open_boundaries(real time);
@@ -230,11 +234,12 @@ class RegionModel final : public sim::Model {
   /// `along` and `beyond` are p's coordinates along the edge and out of the water.
   int segment_at(std::size_t region, geometry::Point p, real& along, real& beyond) const noexcept;
   bool crossed_open_edge(std::size_t region, geometry::Point p) const noexcept;
-  /// Shepard sums over the fluid of region r at p: depth, velocity, weight, largest h.
+  /// Shepard sums over the fluid of region r at p (and its buffers with `with_buffer`): depth,
+  /// velocity, weight, largest h.
   struct FluidSample {
     real d = 0, u = 0, v = 0, level = 0, weight = 0, h_max = 0;
   };
-  FluidSample sample_fluid(std::size_t r, real px, real py) const;
+  FluidSample sample_fluid(std::size_t r, real px, real py, bool with_buffer = false) const;
   std::size_t region_of(std::size_t i) const noexcept { return static_cast<std::size_t>(store_.data(f_.region)[i]); }
   bool is_wall(std::size_t i) const noexcept { return store_.data(f_.kind)[i] != 0; }
 

@@ -1,0 +1,59 @@
+// The 1D-2D coupler's cost (couple/coupler.hpp), on the scene of cases/coupled_uniform: a
+// 600 m channel, 1D - 2D - 1D, and the same scene as one 2D region (all_2d.toml) and as one
+// reach (all_1d.toml). Each iteration runs the case for 60 s of simulated time through the
+// step graph (Simulation::run, frames off).
+//  * BM_case/<variant>: wall time per run; counters particle-steps/s (water particles) and,
+//    for the coupled case, coupler_share = the couple node's time over all stage time, from
+//    the stage graph's own clocks (StageGraph::stage_seconds).
+// Compare BM_case/coupled with BM_case/all_2d: the coupled run should cost no more than the
+// all-2D run divided by the ratio of their 2D particle counts (issue: 1D-2D coupler).
+// The label names the xsimd architecture.
+#include <benchmark/benchmark.h>
+
+#include <tbb/global_control.h>
+
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include "sphswe/io/case_file.hpp"
+#include "sphswe/sim/case_schema.hpp"
+#include "sphswe/sim/simulation.hpp"
+#include "sphswe/simd/batch.hpp"
+
+using namespace sphswe;
+
+namespace {
+
+void BM_case(benchmark::State& state, const std::string& file) {
+  const auto path = std::filesystem::path(SPHSWE_SOURCE_DIR) / "cases" / "coupled_uniform" / file;
+  const io::CaseFile loaded =
+      io::load_case(path, sim::case_schema(), {"time.end=60", "output.frames=false", "time.output_interval=60"});
+  const auto out = std::filesystem::temp_directory_path() / ("sphswe_bench_coupler_" + std::to_string(::getpid()));
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(0)));
+  double particle_steps = 0, coupler = 0, total = 0;
+  for (auto _ : state) {
+    sim::Simulation simulation(loaded);
+    sim::RunOptions options;
+    options.out_dir = out;
+    options.quiet = true;
+    const sim::RunSummary summary = simulation.run(options);
+    particle_steps += static_cast<double>(summary.steps) * static_cast<double>(summary.particles_1d + summary.particles_2d);
+    for (const auto& [name, seconds] : simulation.stage_seconds()) {
+      total += seconds;
+      if (name == "couple") coupler += seconds;
+    }
+  }
+  std::filesystem::remove_all(out);
+  state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  if (coupler > 0) state.counters["coupler_share"] = coupler / total;
+  state.SetLabel(simd_arch_name());
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_case, coupled, std::string("case.toml"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_case, all_2d, std::string("all_2d.toml"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_case, all_1d, std::string("all_1d.toml"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();

@@ -1,0 +1,60 @@
+#include "sphswe/couple/coupler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace sphswe::couple {
+
+Coupler::Coupler(std::vector<InterfaceLink> links) {
+  for (InterfaceLink& setup : links) {
+    Link link;
+    link.a = setup.model_a ? setup.model_a->interface_port(setup.boundary_a) : nullptr;
+    link.b = setup.model_b ? setup.model_b->interface_port(setup.boundary_b) : nullptr;
+    if (!link.a || !link.b) throw std::logic_error("coupler: interface '" + setup.name + "' has no port on one side");
+    link.setup = std::move(setup);
+    links_.push_back(std::move(link));
+  }
+}
+
+void Coupler::hand_over(Port& to, const sim::Model& from_model, const std::string& from_boundary) {
+  // Stations every half spacing over the buffer and one spacing more (the buffer's particles
+  // move within a step); before the first neighbour update the depth is not known yet.
+  const real spacing = to.spacing > 0 ? to.spacing : real(1);
+  const real depth = (to.buffer_depth > 0 ? to.buffer_depth : 6 * spacing) + spacing;
+  const auto count = static_cast<std::size_t>(std::ceil(depth / (0.5 * spacing))) + 1;
+  to.beyond.resize(count);
+  for (std::size_t k = 0; k < count; ++k) to.beyond[k] = 0.5 * spacing * static_cast<real>(k);
+  // Beyond this side's line is inside the other's; the other's outward velocity is inward here.
+  to.stations = from_model.sample_inside(from_boundary, to.beyond);
+  for (PortState& s : to.stations) s.outward_velocity = -s.outward_velocity;
+}
+
+void Coupler::exchange() {
+  for (Link& link : links_) {
+    // Mass first: what each side has given (cumulative, counted at its line) the other has
+    // received, the same numbers, so the two exchanges cancel exactly.
+    link.b->received = link.a->given;
+    link.a->received = link.b->given;
+    link.a->reserve = link.b->lump;
+    link.b->reserve = link.a->lump;
+    hand_over(*link.a, *link.setup.model_b, link.setup.boundary_b);
+    hand_over(*link.b, *link.setup.model_a, link.setup.boundary_a);
+  }
+}
+
+StageSpec Coupler::stage() {
+  std::vector<std::string> reads, writes;
+  for (const Link& link : links_)
+    for (const sim::Model* m : {link.setup.model_a, link.setup.model_b}) {
+      for (const char* field : {".state", ".derived", ".order"}) reads.push_back(m->key() + field);
+      writes.push_back(m->key() + ".ports");
+    }
+  std::sort(reads.begin(), reads.end());
+  reads.erase(std::unique(reads.begin(), reads.end()), reads.end());
+  std::sort(writes.begin(), writes.end());
+  writes.erase(std::unique(writes.begin(), writes.end()), writes.end());
+  return {"couple", std::move(reads), std::move(writes), [this] { exchange(); }};
+}
+
+}  // namespace sphswe::couple

@@ -1,0 +1,30 @@
+#include "sphswe/couple/port.hpp"
+
+#include <algorithm>
+
+namespace sphswe::couple {
+
+PortState Port::at(real distance) const noexcept {
+  if (stations.empty()) return {};
+  if (distance <= beyond.front()) return stations.front();
+  if (distance >= beyond.back()) return stations.back();
+  const auto k = static_cast<std::size_t>(std::upper_bound(beyond.begin(), beyond.end(), distance) - beyond.begin());
+  const real t = (distance - beyond[k - 1]) / (beyond[k] - beyond[k - 1]);
+  const PortState &a = stations[k - 1], &b = stations[k];
+  return {a.area + t * (b.area - a.area), a.level + t * (b.level - a.level),
+          a.outward_velocity + t * (b.outward_velocity - a.outward_velocity)};
+}
+
+real Port::take(real flux_volume, real elapsed, real relaxation_time) noexcept {
+  const real account = received - fed;
+  const real flux = std::max(flux_volume, real(0));
+  const real correction = relaxation_time > 0 ? account * std::min(elapsed / relaxation_time, real(1)) : account;
+  // The account may go negative by one of the giver's lumps (or this step's flux, before the
+  // first lump): the receiver lends what the giver is about to hand over, rather than hold
+  // back a wave front.
+  const real taken = std::clamp(flux + correction, real(0), std::max(account + std::max(reserve, flux), real(0)));
+  fed += taken;
+  return taken;
+}
+
+}  // namespace sphswe::couple

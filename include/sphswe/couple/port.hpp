@@ -1,0 +1,61 @@
+#pragma once
+// One side of a 1D-2D interface, as its model sees it: an open boundary (a reach end or a
+// straight 2D edge) whose buffer takes the other model's state and whose water goes to, and
+// comes from, the other model (MODEL.md section 4; Chang, Sheu & Chang 2018, after
+// Narayanaswamy et al. 2010). The coupler (couple/coupler.hpp) fills `stations` and
+// `received`; the model counts `given` and `entered` particle by particle at its line.
+//
+// Mass: water that crosses out of a model at the line is given (its volume, exactly); the
+// coupler hands the same volume to the other side (received), into an account. The giver
+// hands over whole particles, a step's worth at a time (a 1D particle is a whole row of 2D
+// ones, and a 2D row crosses in one step), but the receiver must let the water in smoothly:
+// its buffer is a conveyor (boundary/buffer_lane.hpp) that takes from the account at its own
+// flux (area x inward speed), corrected towards an empty account (relaxing over the time the
+// flow takes to pass four spacings). The account may run negative by up to one of the giver's
+// lumps: the receiver lends what the giver is about to hand over (water at the line is in
+// both buffers anyway) rather than hold back a wave front. Exactly what is taken enters, one
+// particle per conveyor volume. What is received and has not entered (the account and the
+// conveyors' phases: within about a lump either way) is pending and counts, with its sign, as
+// the receiver's storage. So the exchange (received - given) of the two sides cancels at
+// every step, and the ledger of the whole closes.
+#include <vector>
+
+#include "sphswe/simd/batch.hpp"
+
+namespace sphswe::couple {
+
+/// The other model's state at one distance beyond this side's line.
+struct PortState {
+  real area = 0;              ///< flow area: the 2D depth integrated across the width (m^2)
+  real level = 0;             ///< water-surface level, width-averaged (m)
+  real outward_velocity = 0;  ///< mean velocity out of this side's model, discharge / area (m/s)
+};
+
+struct Port {
+  /// Filled by the coupler before the neighbour update.
+  std::vector<real> beyond;          ///< station distances beyond the line, ascending from 0 (m)
+  std::vector<PortState> stations;   ///< the other model's state there
+  real received = 0;                 ///< cumulative volume handed over by the coupler (m^3)
+  /// Kept by the model.
+  real given = 0;          ///< cumulative volume that crossed out at the line (m^3)
+  real entered = 0;        ///< cumulative volume that entered from the buffer (m^3)
+  real fed = 0;            ///< received volume already handed to the conveyors (m^3)
+  real buffer_depth = 0;   ///< how deep the buffer reaches beyond the line (m): the stations' extent
+  real spacing = 0;        ///< the model's particle spacing at the line (m)
+  real lump = 0;     ///< the largest volume given in one step (m^3)
+  real reserve = 0;  ///< set by the coupler: the other side's lump, how far the account may run negative (m^3)
+
+  /// What a receiving buffer takes from the account this step (and marks as fed): its own flux
+  /// over the step, `flux_volume` = area x inward speed x `elapsed`, plus account x elapsed /
+  /// `relaxation_time`, within [0, account + reserve].
+  real take(real flux_volume, real elapsed, real relaxation_time) noexcept;
+
+  /// The state at `distance` beyond the line, linear between stations, constant beyond them.
+  PortState at(real distance) const noexcept;
+  /// Received and not yet entered: part of the receiving model's storage (m^3).
+  real pending() const noexcept { return received - entered; }
+  /// Net volume the model received at this interface (m^3; negative: it gave).
+  real exchange() const noexcept { return received - given; }
+};
+
+}  // namespace sphswe::couple

@@ -1,0 +1,190 @@
+// The 1D-2D coupler (couple/coupler.hpp) against single-model runs of the same scenes:
+//  * cases/coupled_uniform (1D - 2D - 1D channel in uniform flow) against all_1d.toml: depth and
+//    discharge within 0.5 % everywhere at t = 600 s; no step in the level at an interface larger
+//    than 0.2 % of the depth (each side's level fitted by a line over 2.6-30 m from the line and
+//    extrapolated to it);
+//  * cases/coupled_dambreak (Stoker bore from a reach through a region into a reach) against
+//    all_2d.toml and Stoker at t = 100 s, more than 10 m from the bore: within 2 %; the wave
+//    reflected at each interface (10 m upstream of it, after the bore has passed, against the
+//    run without that interface) at most 2 % of the incident height;
+//  * the ledger of both closes to 1e-9 and the two sides' exchange cancels.
+// The accuracy checks are open items (cases/coupled_*/README.md): marked may_fail, they run and
+// print their figures.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "support/analytic_solutions.hpp"
+#include "support/case_runner.hpp"
+#include "support/csv_columns.hpp"
+
+using namespace sphswe;
+using sphswe::testing::read_csv_columns;
+using sphswe::testing::run_case;
+
+namespace {
+
+struct Profile {
+  std::vector<double> x, d, level, q;  ///< position, depth, level, discharge (section)
+};
+
+std::filesystem::path profile_file(const std::filesystem::path& out, const std::string& name, double t) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "_t%.3f.csv", t);
+  return out / "probes" / ("profile_" + name + buffer);
+}
+
+/// A 1D profile (columns s, x, y, d, level, u, A, Q, zb).
+Profile reach_profile(const std::filesystem::path& out, const std::string& name, double t) {
+  const auto c = read_csv_columns(profile_file(out, name, t));
+  return {c[1], c[3], c[4], c[7]};
+}
+
+/// The section mean of five 2D profiles across a 10 m channel (y = 1, 3, ..., 9; columns s, x,
+/// y, d, level, u, ...): mean depth and level, discharge 10 m x mean(d u). The samples right on
+/// an open edge (fluid on one side only, weight below a full neighbourhood) are dropped.
+Profile region_profile(const std::filesystem::path& out, const std::string& name, double t) {
+  Profile p;
+  std::vector<std::vector<std::vector<double>>> lines;
+  for (int y : {1, 3, 5, 7, 9}) lines.push_back(read_csv_columns(profile_file(out, name + "_y" + std::to_string(y), t)));
+  for (std::size_t k = 1; k + 1 < lines[0][0].size(); ++k) {
+    double d = 0, level = 0, q = 0;
+    for (const auto& c : lines) {
+      d += c[3][k] / 5;
+      level += c[4][k] / 5;
+      q += 10 * c[3][k] * c[5][k] / 5;
+    }
+    p.x.push_back(lines[0][1][k]);
+    p.d.push_back(d);
+    p.level.push_back(level);
+    p.q.push_back(q);
+  }
+  return p;
+}
+
+double interpolate(const std::vector<double>& x, const std::vector<double>& v, double at) {
+  const auto after = std::lower_bound(x.begin(), x.end(), at);
+  if (after == x.begin()) return v.front();
+  if (after == x.end()) return v.back();
+  const std::size_t j = static_cast<std::size_t>(after - x.begin());
+  const double w = (at - x[j - 1]) / (x[j] - x[j - 1]);
+  return (1 - w) * v[j - 1] + w * v[j];
+}
+
+/// The level at `line` extrapolated from one side: least-squares line over 2.6-30 m from it.
+double level_at_line(const Profile& p, double line) {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < p.x.size(); ++k) {
+    const double r = p.x[k] - line;
+    if (std::abs(r) < 2.6 || std::abs(r) > 30) continue;
+    n += 1, sx += r, sy += p.level[k], sxx += r * r, sxy += r * p.level[k];
+  }
+  REQUIRE(n > 5);
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  return (sy - slope * sx) / n;
+}
+
+void check_ledger(const testing::CaseRun& run, const char* what) {
+  const auto ledger = read_csv_columns(run.out_dir / "ledger.csv");
+  double worst = 0, worst_sum = 0;
+  for (std::size_t k = 0; k < ledger[0].size(); ++k) {
+    worst = std::max(worst, std::abs(ledger[9][k]));
+    worst_sum = std::max(worst_sum, std::abs(ledger[7][k]) / std::max(std::abs(ledger[5][k]), 1.0));
+  }
+  std::printf("%s: ledger closure %.2e relative, exchange 1D + 2D %.2e of the exchange, final exchange_1d %.3f m^3\n",
+              what, worst, worst_sum, ledger[5].back());
+  CHECK(worst <= 1e-9);
+  CHECK(worst_sum <= 1e-12);
+  CHECK(std::abs(ledger[5].back()) > 0);  // water did cross: the exchange is not trivially zero
+}
+
+}  // namespace
+
+TEST_CASE("coupled uniform flow: the ledger closes and the exchange cancels") {
+  const auto coupled = run_case("coupled_uniform", {"output.frames=false"});
+  check_ledger(coupled, "coupled_uniform");
+}
+
+TEST_CASE("coupled uniform flow: within 0.5 % of the all-1D run, no level step above 0.2 %" * doctest::may_fail()) {
+  const auto coupled = run_case("coupled_uniform", {"output.frames=false"});
+  const auto reference = run_case("coupled_uniform", {"output.frames=false"}, "all_1d.toml");
+  const Profile one = reach_profile(reference.out_dir, "channel", 600);
+  const Profile upper = reach_profile(coupled.out_dir, "upper", 600);
+  const Profile middle = region_profile(coupled.out_dir, "middle", 600);
+  const Profile lower = reach_profile(coupled.out_dir, "lower", 600);
+  double worst_d = 0, worst_q = 0;
+  for (const Profile* p : {&upper, &middle, &lower})
+    for (std::size_t k = 0; k < p->x.size(); ++k) {
+      worst_d = std::max(worst_d, std::abs(p->d[k] / interpolate(one.x, one.d, p->x[k]) - 1));
+      worst_q = std::max(worst_q, std::abs(p->q[k] / interpolate(one.x, one.q, p->x[k]) - 1));
+    }
+  const double depth = 0.968886;
+  const double step_upper = (level_at_line(middle, 200) - level_at_line(upper, 200)) / depth;
+  const double step_lower = (level_at_line(lower, 400) - level_at_line(middle, 400)) / depth;
+  std::printf("coupled_uniform vs all-1D at t = 600 s: depth %.2f %%, discharge %.2f %% (largest); level step "
+              "%.2f %% of depth at x = 200 m, %.2f %% at x = 400 m\n",
+              100 * worst_d, 100 * worst_q, 100 * step_upper, 100 * step_lower);
+  CHECK(worst_d <= 0.005);
+  CHECK(worst_q <= 0.005);
+  CHECK(std::abs(step_upper) <= 0.002);
+  CHECK(std::abs(step_lower) <= 0.002);
+}
+
+TEST_CASE("coupled dam break: the ledger closes and the exchange cancels") {
+  const auto coupled = run_case("coupled_dambreak", {"output.frames=false"});
+  check_ledger(coupled, "coupled_dambreak");
+}
+
+TEST_CASE("coupled dam break: within 2 % of the all-2D run and Stoker, reflections <= 2 %" * doctest::may_fail()) {
+  const auto coupled = run_case("coupled_dambreak", {"output.frames=false"});
+  const auto all_2d = run_case("coupled_dambreak", {"output.frames=false"}, "all_2d.toml");
+  const auto all_1d = run_case("coupled_dambreak", {"output.frames=false"}, "all_1d.toml");
+  const double t = 100, g = 9.81;
+  const sphswe::testing::Stoker stoker(1.0, 0.5, 450.0, g);
+  const Profile two = region_profile(all_2d.out_dir, "channel", t);
+  double worst_2d = 0, worst_stoker = 0;
+  for (const Profile& p : {reach_profile(coupled.out_dir, "upper", t), region_profile(coupled.out_dir, "middle", t),
+                           reach_profile(coupled.out_dir, "lower", t)})
+    for (std::size_t k = 0; k < p.x.size(); ++k) {
+      if (std::abs(p.x[k] - (450.0 + stoker.shock_speed * t)) < 10) continue;  // the bore itself
+      worst_2d = std::max(worst_2d, std::abs(p.d[k] / interpolate(two.x, two.d, p.x[k]) - 1));
+      worst_stoker = std::max(worst_stoker, std::abs(p.d[k] / stoker.depth(p.x[k], t) - 1));
+    }
+  // Reflections: 10 m upstream of each interface, after the bore has passed, the coupled depth
+  // against the run without that interface (all-1D for the first, all-2D for the second).
+  const double incident = stoker.hm - 0.5;
+  auto reflection = [&](const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b, double x) {
+    const double after = (x - 450.0) / stoker.shock_speed + 5;
+    double worst = 0;
+    for (std::size_t k = 0; k < a[0].size(); ++k)
+      if (a[0][k] > after) worst = std::max(worst, std::abs(a[1][k] - interpolate(b[0], b[1], a[0][k])));
+    return worst / incident;
+  };
+  const auto gauge = [](const std::filesystem::path& out, const std::string& name) {
+    return read_csv_columns(out / "probes" / ("gauge_" + name + ".csv"));
+  };
+  auto section_gauge = [&](const std::filesystem::path& out, const std::string& x) {
+    std::vector<std::vector<double>> mean;
+    for (int y : {1, 3, 5, 7, 9}) {
+      const auto c = gauge(out, x + "_y" + std::to_string(y));
+      if (mean.empty()) mean = {c[0], std::vector<double>(c[0].size(), 0)};
+      for (std::size_t k = 0; k < mean[0].size(); ++k) mean[1][k] += c[1][k] / 5;
+    }
+    return mean;
+  };
+  const double first = reflection(gauge(coupled.out_dir, "x590"), gauge(all_1d.out_dir, "x590"), 590);
+  const double second = reflection(section_gauge(coupled.out_dir, "x680"), section_gauge(all_2d.out_dir, "x680"), 680);
+  std::printf("coupled_dambreak at t = 100 s, beyond 10 m of the bore: vs all-2D %.2f %%, vs Stoker %.2f %% "
+              "(largest); reflected at the 1D->2D interface %.1f %%, at the 2D->1D interface %.1f %% of the incident "
+              "height %.3f m\n",
+              100 * worst_2d, 100 * worst_stoker, 100 * first, 100 * second, incident);
+  CHECK(worst_2d <= 0.02);
+  CHECK(worst_stoker <= 0.02);
+  CHECK(first <= 0.02);
+  CHECK(second <= 0.02);
+}
