@@ -1,5 +1,7 @@
 #include "sphswe/couple/coupler.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -18,13 +20,14 @@ Coupler::Coupler(std::vector<InterfaceLink> links) {
 }
 
 void Coupler::hand_over(Port& to, const sim::Model& from_model, const std::string& from_boundary) {
-  // Stations every half spacing over the buffer and one spacing more (the buffer's particles
-  // move within a step); before the first neighbour update the depth is not known yet.
+  // Stations a spacing apart over the buffer and one spacing more (the buffer's particles move
+  // within a step; the samples are kernel sums over 1.3 spacings, linear between stations is
+  // finer than they resolve); before the first neighbour update the depth is not known yet.
   const real spacing = to.spacing > 0 ? to.spacing : real(1);
   const real depth = (to.buffer_depth > 0 ? to.buffer_depth : 6 * spacing) + spacing;
-  const auto count = static_cast<std::size_t>(std::ceil(depth / (0.5 * spacing))) + 1;
+  const auto count = static_cast<std::size_t>(std::ceil(depth / spacing)) + 1;
   to.beyond.resize(count);
-  for (std::size_t k = 0; k < count; ++k) to.beyond[k] = 0.5 * spacing * static_cast<real>(k);
+  for (std::size_t k = 0; k < count; ++k) to.beyond[k] = spacing * static_cast<real>(k);
   // Beyond this side's line is inside the other's; the other's outward velocity is inward here.
   to.stations = from_model.sample_inside(from_boundary, to.beyond);
   for (PortState& s : to.stations) s.outward_velocity = -s.outward_velocity;
@@ -38,9 +41,13 @@ void Coupler::exchange() {
     link.a->received = link.b->given;
     link.a->reserve = link.b->lump;
     link.b->reserve = link.a->lump;
-    hand_over(*link.a, *link.setup.model_b, link.setup.boundary_b);
-    hand_over(*link.b, *link.setup.model_a, link.setup.boundary_a);
   }
+  // The samples only read the models: every side of every interface at once.
+  tbb::parallel_for(std::size_t{0}, 2 * links_.size(), [this](std::size_t k) {
+    Link& link = links_[k / 2];
+    if (k % 2 == 0) hand_over(*link.a, *link.setup.model_b, link.setup.boundary_b);
+    else hand_over(*link.b, *link.setup.model_a, link.setup.boundary_a);
+  });
 }
 
 StageSpec Coupler::stage() {
