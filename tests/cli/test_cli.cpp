@@ -398,6 +398,21 @@ TEST_CASE("bad input exits 2 with a message naming file, line and key, and write
     v.expected = {at_line(v.text, "slip = \"no_slip\""), "'region[0].slip'", "free slip only"};
   }
 
+  // 1D-2D interfaces: what they join must exist and match.
+  const std::string coupled_case = region_case +
+                                   "[[reach]]\nname = \"r\"\ncentreline = [[-10.0, 5.0], [0.0, 5.0]]\nspacing = 0.5\n"
+                                   "[[reach.station]]\nshape = \"rectangular\"\nbottom_width = 4.0\n"
+                                   "[[reach.initial]]\ndepth = 1.0\n"
+                                   "[[interface]]\nname = \"i\"\nreach = \"r\"\nend = \"downstream\"\nregion = \"basin\"\nedge = 3\n";
+  SUBCASE("interface: the reach's section does not match the edge") {
+    v.text = coupled_case;
+    v.expected = {at_line(v.text, "edge = 3"), "'interface[0].edge'", "4 m wide", "10 m long"};
+  }
+  SUBCASE("interface: a reach that does not exist") {
+    v.text = replaced(coupled_case, "reach = \"r\"\nend", "reach = \"q\"\nend");
+    v.expected = {at_line(v.text, "reach = \"q\""), "'interface[0].reach'", "'q'"};
+  }
+
   if (!v.no_file) box.write_case(v.text);
   const fs::path out = box.path("must_not_appear");
 
