@@ -47,19 +47,20 @@ Conveyor::Plan Conveyor::advance_fed(std::span<const real> beyond, real area, re
   return plan;
 }
 
-GivingLane relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
-                             real spacing) {
-  GivingLane lane;
-  if (!(area > 0)) return lane;
-  real at = beyond.empty() ? -1 : std::max(beyond[0], real(0));
-  for (std::size_t k = 0; k < beyond.size(); ++k) {
-    if (k > 0) at += 0.5 * (volume[k - 1] + volume[k]) / area;
+Conveyor::Plan relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
+                                 real spacing) {
+  Conveyor::Plan plan;
+  while (plan.dropped < beyond.size() && beyond[plan.dropped] < 0) ++plan.dropped;
+  if (!(area > 0)) return plan;
+  real at = plan.dropped < beyond.size() ? beyond[plan.dropped] : -1;
+  for (std::size_t k = plan.dropped; k < beyond.size(); ++k) {
+    if (k > plan.dropped) at += 0.5 * (volume[k - 1] + volume[k]) / area;
     if (at > depth) break;
-    lane.positions.push_back(at);
-    ++lane.kept;
+    plan.positions.push_back(at);
+    ++plan.kept;
   }
-  for (real b : buffer_fill(lane.kept ? lane.positions.back() : -1, spacing, depth)) lane.positions.push_back(b);
-  return lane;
+  for (real b : buffer_fill(plan.kept ? plan.positions.back() : -1, spacing, depth)) plan.positions.push_back(b);
+  return plan;
 }
 
 std::vector<real> buffer_fill(real outermost, real spacing, real depth) {

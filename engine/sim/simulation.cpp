@@ -359,16 +359,23 @@ std::unique_ptr<swe2d::RegionModel> build_region_model(const io::Params& root) {
     const auto box = setup.domain->bounding_box();
     if (setup.spacing > 0.25 * std::min(box[1][0] - box[0][0], box[1][1] - box[0][1]))
       table.fail("spacing", "is more than a quarter of the region's smaller extent");
-    for (const io::Params& b : table.table_array("boundary")) {
-      const auto& edges = setup.domain->outer().edges();
-      const auto edge = static_cast<std::size_t>(b.integer("edge"));
+    // The edge an open boundary or an interface (table t) names: straight, dummy walls, free.
+    const auto& edges = setup.domain->outer().edges();
+    auto open_edge = [&](const io::Params& t) {
+      const auto edge = static_cast<std::size_t>(t.integer("edge"));
       if (edge >= edges.size())
-        b.fail("edge", "the outline has only " + std::to_string(edges.size()) + " edges (0 to " +
+        t.fail("edge", "region '" + setup.name + "' has only " + std::to_string(edges.size()) + " outline edges (0 to " +
                            std::to_string(edges.size() - 1) + ")");
-      if (edges[edge].arc) b.fail("edge", "edge " + std::to_string(edge) + " is an arc; open boundaries need a straight edge");
-      if (table.string("wall") != "dummy") b.fail("edge", "open boundaries need wall = \"dummy\" on the region's outline");
+      if (edges[edge].arc)
+        t.fail("edge", "edge " + std::to_string(edge) + " is an arc; open boundaries and interfaces need a straight edge");
+      if (table.string("wall") != "dummy")
+        t.fail("edge", "open boundaries and interfaces need wall = \"dummy\" on the region's outline");
       for (const swe2d::OpenEdgeSetup& other : setup.open_edges)
-        if (other.edge == edge) b.fail("edge", "edge " + std::to_string(edge) + " already has a boundary");
+        if (other.edge == edge) t.fail("edge", "edge " + std::to_string(edge) + " already has a boundary");
+      return edge;
+    };
+    for (const io::Params& b : table.table_array("boundary")) {
+      const std::size_t edge = open_edge(b);
       // The bed's fall across the edge, outwards (normal_depth's default slope).
       const geometry::Edge& e = edges[edge];
       const geometry::Point mid{0.5 * (e.a[0] + e.b[0]), 0.5 * (e.a[1] + e.b[1])};
@@ -379,15 +386,7 @@ std::unique_ptr<swe2d::RegionModel> build_region_model(const io::Params& root) {
     }
     for (const io::Params& link : root.table_array("interface")) {
       if (link.string("region") != setup.name) continue;
-      const auto& edges = setup.domain->outer().edges();
-      const auto edge = static_cast<std::size_t>(link.integer("edge"));
-      if (edge >= edges.size())
-        link.fail("edge", "region '" + setup.name + "' has only " + std::to_string(edges.size()) + " outline edges (0 to " +
-                              std::to_string(edges.size() - 1) + ")");
-      if (edges[edge].arc) link.fail("edge", "edge " + std::to_string(edge) + " is an arc; an interface needs a straight edge");
-      if (table.string("wall") != "dummy") link.fail("edge", "interfaces need wall = \"dummy\" on the region's outline");
-      for (const swe2d::OpenEdgeSetup& other : setup.open_edges)
-        if (other.edge == edge) link.fail("edge", "edge " + std::to_string(edge) + " already has a boundary");
+      const std::size_t edge = open_edge(link);
       boundary::BoundaryCondition bc;
       bc.name = link.string("name") + "_2d";
       bc.kind = boundary::Kind::interface;
@@ -514,16 +513,16 @@ Simulation::Simulation(const io::CaseFile& case_file) : case_file_(case_file) {
   if (auto reaches = build_reach_model(root)) models_.push_back(std::move(reaches));
   if (auto regions = build_region_model(root)) models_.push_back(std::move(regions));
   if (models_.empty()) root.fail("", "the case has no model: add at least one [[reach]] or [[region]]");
-  build_coupler(root);
+  swe1d::ReachModel* reaches = nullptr;
+  swe2d::RegionModel* regions = nullptr;
+  for (const auto& m : models_) {
+    if (!reaches) reaches = dynamic_cast<swe1d::ReachModel*>(m.get());
+    if (!regions) regions = dynamic_cast<swe2d::RegionModel*>(m.get());
+  }
+  build_coupler(root, reaches, regions);
   // Probes are resolved (and checked) here, so `sphswe check` catches bad ones; run() only
   // opens their files. A probe names a reach (1D, sampled at chainage s) or a region (2D,
   // sampled at x, y).
-  const swe1d::ReachModel* reaches = nullptr;
-  const swe2d::RegionModel* regions = nullptr;
-  for (const auto& m : models_) {
-    if (!reaches) reaches = dynamic_cast<const swe1d::ReachModel*>(m.get());
-    if (!regions) regions = dynamic_cast<const swe2d::RegionModel*>(m.get());
-  }
   auto region_of_probe = [&](const io::Params& p) -> std::size_t {
     if (!regions) p.fail("region", "the case has no [[region]]");
     try {
@@ -619,15 +618,9 @@ std::string Simulation::describe() const {
   return out.str();
 }
 
-void Simulation::build_coupler(const io::Params& root) {
+void Simulation::build_coupler(const io::Params& root, swe1d::ReachModel* reaches, swe2d::RegionModel* regions) {
   const std::vector<io::Params> tables = root.table_array("interface");
   if (tables.empty()) return;
-  swe1d::ReachModel* reaches = nullptr;
-  swe2d::RegionModel* regions = nullptr;
-  for (const auto& m : models_) {
-    if (!reaches) reaches = dynamic_cast<swe1d::ReachModel*>(m.get());
-    if (!regions) regions = dynamic_cast<swe2d::RegionModel*>(m.get());
-  }
   std::vector<couple::InterfaceLink> links;
   for (const io::Params& t : tables) {
     if (!reaches) t.fail("reach", "the case has no [[reach]]");

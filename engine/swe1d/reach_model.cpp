@@ -132,7 +132,6 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
       end.reach = r;
       end.upstream = upstream;
       end.condition = &*condition;
-      end.coupled = condition->kind == boundary::Kind::interface;
       end.port.spacing = reaches_[r].spacing;
       open_ends_.push_back(end);
     }
@@ -890,7 +889,7 @@ real ReachModel::stored_volume() const {
     if (role[i] == 0) total += m[i];
   // Received at an interface and not yet entered (less than one particle per end).
   for (const OpenEnd& end : open_ends_)
-    if (end.coupled) total += end.port.pending();
+    if (end.condition->is_interface()) total += end.port.pending();
   return total;
 }
 
@@ -933,16 +932,19 @@ std::vector<real> ReachModel::sample(const sim::ProbePoint& point) const {
   return {wd / weight, wl / weight, wu / weight, wa / weight, wq / weight, zb};
 }
 
-couple::Port* ReachModel::interface_port(const std::string& name) {
-  for (OpenEnd& end : open_ends_)
-    if (end.coupled && end.condition->name == name) return &end.port;
+const ReachModel::OpenEnd* ReachModel::find_interface(const std::string& name) const noexcept {
+  for (const OpenEnd& end : open_ends_)
+    if (end.condition->is_interface() && end.condition->name == name) return &end;
   return nullptr;
 }
 
+couple::Port* ReachModel::interface_port(const std::string& name) {
+  const OpenEnd* end = find_interface(name);
+  return end ? &open_ends_[static_cast<std::size_t>(end - open_ends_.data())].port : nullptr;
+}
+
 std::vector<couple::PortState> ReachModel::sample_inside(const std::string& name, std::span<const real> inside) const {
-  const OpenEnd* end = nullptr;
-  for (const OpenEnd& e : open_ends_)
-    if (e.coupled && e.condition->name == name) end = &e;
+  const OpenEnd* end = find_interface(name);
   if (!end) throw std::logic_error("1D model: no interface named '" + name + "'");
   const Reach& reach = *reaches_[end->reach].reach;
   std::vector<couple::PortState> out;
@@ -1007,7 +1009,7 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
   const real zb = reach.bed(blend, s_end);
   // Deep enough for the largest kernel support that reaches across the line.
   end.buffer_depth = 2 * std::max(h_near, config_.h_factor * reaches_[r].spacing) + reaches_[r].spacing;
-  if (end.coupled) {  // the other model's state at the line (the coupler's stations)
+  if (end.condition->is_interface()) {  // the other model's state at the line (the coupler's stations)
     end.port.buffer_depth = end.buffer_depth;
     const couple::PortState p = end.port.at(0);
     end.area = p.area;
@@ -1023,31 +1025,32 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
   end.level = zb + b.depth;
 }
 
-void ReachModel::buffer_state(const OpenEnd& end, real beyond, real& area, real& velocity) const noexcept {
-  area = end.area;
-  velocity = end.velocity;
-  if (!end.coupled) return;
-  // Interface buffers carry the other model's state where they sit (the overlap of the two).
-  const couple::PortState p = end.port.at(beyond);
-  if (!(p.area > 0)) return;
-  area = p.area;
-  velocity = (end.upstream ? -1 : 1) * p.outward_velocity;
+void ReachModel::set_buffer_state(const OpenEnd& end, std::size_t i) noexcept {
+  real *A = store_.data(f_.A), *u = store_.data(f_.u);
+  A[i] = end.area;
+  u[i] = end.velocity;
+  if (end.condition->is_interface()) {
+    // Interface buffers carry the other model's state where they sit (the overlap of the two).
+    const real s = store_.data(f_.sg)[i] - offset_[end.reach];
+    const couple::PortState p = end.port.at(end.upstream ? -s : s - reaches_[end.reach].reach->length());
+    if (p.area > 0) {
+      A[i] = p.area;
+      u[i] = (end.upstream ? -1 : 1) * p.outward_velocity;
+    }
+  }
+  store_.data(f_.h)[i] = std::min(std::max(config_.h_factor * store_.data(f_.m)[i] / A[i], h_floor_[end.reach]), h_cap_);
 }
 
 void ReachModel::apply_boundary_states() {
   if (open_ends_.empty()) return;
   const std::size_t n = store_.size();
-  real *u = store_.data(f_.u), *A = store_.data(f_.A), *h = store_.data(f_.h), *role = store_.data(f_.role);
-  const real* m = store_.data(f_.m);
+  const real* role = store_.data(f_.role);
   for (std::size_t i = 0; i < n; ++i) {
     if (role[i] == 0) continue;
     const int e = open_end_of(i);
     if (e < 0) continue;
     const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
-    if (!(end.area > 0)) continue;
-    const real s = store_.data(f_.sg)[i] - offset_[end.reach];
-    buffer_state(end, end.upstream ? -s : s - reaches_[end.reach].reach->length(), A[i], u[i]);
-    h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[end.reach]), h_cap_);
+    if (end.area > 0) set_buffer_state(end, i);
   }
 }
 
@@ -1075,8 +1078,8 @@ void ReachModel::update_open_boundaries(real time) {
       role[i] = 1;  // water that crossed an open end leaves the reach here
       --water_count_;
       OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
-      (end.coupled ? end.port.given : end.outflow) += m[i];
-      if (end.coupled) given_now[static_cast<std::size_t>(e)] += m[i];
+      (end.condition->is_interface() ? end.port.given : end.outflow) += m[i];
+      if (end.condition->is_interface()) given_now[static_cast<std::size_t>(e)] += m[i];
     }
     // A buffer particle inside the reach came from the nearer end.
     const int lane = e >= 0 ? e : end_index_[r][s < 0.5 * length ? 0 : 1];
@@ -1095,7 +1098,7 @@ void ReachModel::update_open_boundaries(real time) {
     for (std::size_t k = 0; k < lane.size(); ++k) beyond[k] = lane[k].first;
     const real inward_speed = end.upstream ? end.velocity : -end.velocity;
     // An interface receives through a conveyor fed by the volume the other model gave.
-    const bool receiving = end.coupled && inward_speed > 0;
+    const bool receiving = end.condition->is_interface() && inward_speed > 0;
     const bool conveyor = end.condition->imposes_inflow() || receiving;
     boundary::Conveyor::Plan plan;
     real volume = end.area * spacing;
@@ -1106,15 +1109,11 @@ void ReachModel::update_open_boundaries(real time) {
     } else if (conveyor) {
       plan = end.conveyor.advance(beyond, end.area, inward_speed, elapsed[e], end.buffer_depth, spacing);
       volume = end.conveyor.particle_volume();
-    } else if (end.coupled) {
-      // Giving: what crossed in goes (below), the rest is re-laid at the other model's density.
-      while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
-      std::vector<real> volumes;
-      for (std::size_t k = plan.entered; k < lane.size(); ++k) volumes.push_back(m[lane[k].second]);
-      boundary::GivingLane giving = boundary::relay_giving_lane(std::span(beyond).subspan(plan.entered), volumes,
-                                                                end.area, end.buffer_depth, spacing);
-      plan.kept = giving.kept;
-      plan.positions = std::move(giving.positions);
+    } else if (end.condition->is_interface()) {
+      // Giving: re-laid at the other model's density, what drifted back in dropped.
+      std::vector<real> volumes(lane.size());
+      for (std::size_t k = 0; k < lane.size(); ++k) volumes[k] = m[lane[k].second];
+      plan = boundary::relay_giving_lane(beyond, volumes, end.area, end.buffer_depth, spacing);
     } else {
       // Stage, rating, free: buffer that crossed in enters, buffer beyond the strip goes; where
       // the boundary velocity points inwards, or the buffer is empty, it is filled up.
@@ -1128,12 +1127,10 @@ void ReachModel::update_open_boundaries(real time) {
         for (real b : boundary::buffer_fill(plan.kept ? plan.positions.back() : -1, spacing, end.buffer_depth))
           plan.positions.push_back(b);
     }
-    for (std::size_t k = 0; k < plan.entered; ++k) {
+    for (std::size_t k = 0; k < plan.dropped; ++k) store_.mark_for_removal(lane[k].second);
+    const std::size_t passed = plan.dropped + plan.entered;  // lane particles that leave the lane
+    for (std::size_t k = plan.dropped; k < passed; ++k) {
       const ParticleIndex i = lane[k].second;
-      if (end.coupled && !receiving) {  // an interface's buffer is the other model's water: it never enters unfed
-        store_.mark_for_removal(i);
-        continue;
-      }
       role[i] = 0;  // crosses the end: water, counted at the line
       ++water_count_;
       if (receiving) {
@@ -1147,16 +1144,15 @@ void ReachModel::update_open_boundaries(real time) {
         sg[i] = offset_[end.reach] + (end.upstream ? inside : length - inside);
       }
     }
-    for (std::size_t k = plan.entered + plan.kept; k < lane.size(); ++k) store_.mark_for_removal(lane[k].second);
+    for (std::size_t k = passed + plan.kept; k < lane.size(); ++k) store_.mark_for_removal(lane[k].second);
     const std::size_t created = plan.positions.size() - plan.kept;
     const std::size_t first = created ? store_.append(created) : store_.size();
     role = store_.data(f_.role);
     sg = store_.data(f_.sg);
     m = store_.data(f_.m);
-    real *u = store_.data(f_.u), *A = store_.data(f_.A), *h = store_.data(f_.h);
     for (std::size_t k = 0; k < plan.positions.size(); ++k) {
       const bool fresh = k >= plan.kept;
-      const std::size_t i = fresh ? first + (k - plan.kept) : lane[plan.entered + k].second;
+      const std::size_t i = fresh ? first + (k - plan.kept) : lane[passed + k].second;
       if (fresh) {
         store_.data(f_.m)[i] = volume;
         store_.data(f_.reach)[i] = static_cast<real>(end.reach);
@@ -1165,12 +1161,10 @@ void ReachModel::update_open_boundaries(real time) {
         store_.data(f_.inv_l)[i] = 1;
         store_.data(f_.inv_lbar)[i] = 1;
       }
-      if (fresh || conveyor || end.coupled)  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
+      if (fresh || conveyor || end.condition->is_interface())  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
         sg[i] = offset_[end.reach] + (end.upstream ? -plan.positions[k] : length + plan.positions[k]);
       if (receiving) store_.data(f_.m)[i] = volume;
-      const real s = sg[i] - offset_[end.reach];
-      buffer_state(end, end.upstream ? -s : s - length, A[i], u[i]);
-      h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[end.reach]), h_cap_);
+      set_buffer_state(end, i);
     }
   }
 }
@@ -1180,7 +1174,7 @@ sim::BoundaryTotals ReachModel::boundary_totals() const {
   for (const OpenEnd& end : open_ends_) {
     totals.inflow += end.inflow;
     totals.outflow += end.outflow;
-    if (end.coupled) totals.exchange += end.port.exchange();
+    if (end.condition->is_interface()) totals.exchange += end.port.exchange();
   }
   return totals;
 }
@@ -1190,7 +1184,7 @@ std::vector<sim::BoundarySample> ReachModel::boundary_samples() const {
   for (const OpenEnd& end : open_ends_)
     samples.push_back({end.condition->name, end.depth, end.level,
                        end.area * (end.upstream ? end.velocity : -end.velocity),
-                       end.coupled ? end.port.entered : end.inflow, end.coupled ? end.port.given : end.outflow});
+                       end.condition->is_interface() ? end.port.entered : end.inflow, end.condition->is_interface() ? end.port.given : end.outflow});
   return samples;
 }
 

@@ -302,9 +302,12 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
       seg.columns = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(seg.length / regions_[r].spacing)));
       seg.column_width = seg.length / static_cast<real>(seg.columns);
       for (auto* v : {&seg.depth, &seg.normal_velocity, &seg.tangential_velocity}) v->assign(seg.columns, 0);
+      for (std::size_t c = 0; c < seg.columns; ++c) {
+        const real a = (static_cast<real>(c) + 0.5) * seg.column_width;
+        seg.column_bed.push_back(regions_[r].bed->elevation(seg.start[0] + a * seg.tangent[0], seg.start[1] + a * seg.tangent[1]));
+      }
       seg.conveyors.resize(seg.columns);
       seg.memory.resize(seg.columns);
-      seg.coupled = open.condition.kind == boundary::Kind::interface;
       seg.port.spacing = regions_[r].spacing;
       segments_.push_back(std::move(seg));
     }
@@ -1259,20 +1262,23 @@ real RegionModel::stored_volume() const {
     if (kind[i] == fluid_kind) total += m[i];
   // Received at an interface and not yet entered (less than one particle per column).
   for (const OpenSegment& seg : segments_)
-    if (seg.coupled) total += seg.port.pending();
+    if (seg.condition->is_interface()) total += seg.port.pending();
   return total;
 }
 
-couple::Port* RegionModel::interface_port(const std::string& name) {
-  for (OpenSegment& seg : segments_)
-    if (seg.coupled && seg.condition->name == name) return &seg.port;
+const RegionModel::OpenSegment* RegionModel::find_interface(const std::string& name) const noexcept {
+  for (const OpenSegment& seg : segments_)
+    if (seg.condition->is_interface() && seg.condition->name == name) return &seg;
   return nullptr;
 }
 
+couple::Port* RegionModel::interface_port(const std::string& name) {
+  const OpenSegment* seg = find_interface(name);
+  return seg ? &segments_[static_cast<std::size_t>(seg - segments_.data())].port : nullptr;
+}
+
 std::vector<couple::PortState> RegionModel::sample_inside(const std::string& name, std::span<const real> inside) const {
-  const OpenSegment* seg = nullptr;
-  for (const OpenSegment& s : segments_)
-    if (s.coupled && s.condition->name == name) seg = &s;
+  const OpenSegment* seg = find_interface(name);
   if (!seg) throw std::logic_error("2D model: no interface named '" + name + "'");
   std::vector<couple::PortState> out;
   out.reserve(inside.size());
@@ -1457,13 +1463,11 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     interior[k] = {f.d, f.u * seg.outward[0] + f.v * seg.outward[1]};
     tangential[k] = f.u * seg.tangent[0] + f.v * seg.tangent[1];
   }
-  if (seg.coupled) {
+  if (seg.condition->is_interface()) {
     // An interface: the other model's level and velocity at the line (the coupler's stations).
     const couple::PortState p = seg.port.at(0);
     for (std::size_t k = 0; k < seg.columns; ++k) {
-      const real a = (static_cast<real>(k) + 0.5) * seg.column_width;
-      const real zb = setup.bed->elevation(seg.start[0] + a * seg.tangent[0], seg.start[1] + a * seg.tangent[1]);
-      seg.depth[k] = p.area > 0 ? std::max(p.level - zb, real(0)) : 0;
+      seg.depth[k] = p.area > 0 ? std::max(p.level - seg.column_bed[k], real(0)) : 0;
       seg.normal_velocity[k] = p.outward_velocity;
       seg.tangential_velocity[k] = 0;
     }
@@ -1479,8 +1483,7 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     }
   } else {
     for (std::size_t k = 0; k < seg.columns; ++k) {
-      const real a = (static_cast<real>(k) + 0.5) * seg.column_width;
-      const real zb = setup.bed->elevation(seg.start[0] + a * seg.tangent[0], seg.start[1] + a * seg.tangent[1]);
+      const real zb = seg.column_bed[k];
       // A dry column lets nothing out; a stage or an inflow fills it.
       const bool active = wet[k] || kind == K::stage || kind == K::supercritical_inflow;
       const boundary::State b =
@@ -1537,8 +1540,8 @@ void RegionModel::update_open_boundaries(real time) {
       kind[i] = buffer_kind;  // fluid that crossed an open edge leaves the region here
       --fluid_count_;
       OpenSegment& seg = segments_[static_cast<std::size_t>(k)];
-      (seg.coupled ? seg.port.given : seg.outflow) += m[i];
-      if (seg.coupled) given_now[static_cast<std::size_t>(k)] += m[i];
+      (seg.condition->is_interface() ? seg.port.given : seg.outflow) += m[i];
+      if (seg.condition->is_interface()) given_now[static_cast<std::size_t>(k)] += m[i];
     }
     if (k < 0) {
       k = nearest_segment(r, {x[i], y[i]}, along);
@@ -1555,14 +1558,14 @@ void RegionModel::update_open_boundaries(real time) {
     const real dx = setup.spacing, w = seg.column_width;
     // An interface receives through conveyors fed by the volume the other model gave, spread
     // over the columns by their flow area (one velocity across the edge, as the reach has).
-    const bool receiving = seg.coupled && -seg.port.at(0).outward_velocity > 0;
+    const real port_inward_speed = seg.condition->is_interface() ? -seg.port.at(0).outward_velocity : 0;
+    const bool receiving = port_inward_speed > 0;
     const bool conveyor = seg.condition->imposes_inflow() || receiving;
     seg.port.lump = std::max(seg.port.lump, given_now[k]);
     real fed = 0, fed_area = 0;
     if (receiving) {
       for (std::size_t c = 0; c < seg.columns; ++c) fed_area += seg.depth[c] * w;
-      const real inward_speed = -seg.port.at(0).outward_velocity;
-      fed = seg.port.take(fed_area * inward_speed * elapsed[k], elapsed[k], 4 * dx / inward_speed);
+      fed = seg.port.take(fed_area * port_inward_speed * elapsed[k], elapsed[k], 4 * dx / port_inward_speed);
     }
     for (std::size_t c = 0; c < seg.columns; ++c) {
       const real d = seg.depth[c], area = d * w, inward_speed = -seg.normal_velocity[c];
@@ -1579,15 +1582,11 @@ void RegionModel::update_open_boundaries(real time) {
       } else if (conveyor) {
         plan = seg.conveyors[c].advance(beyond, area, inward_speed, elapsed[k], seg.buffer_depth, dx);
         volume = seg.conveyors[c].particle_volume();
-      } else if (seg.coupled) {
+      } else if (seg.condition->is_interface()) {
         // Giving: as in 1D, re-laid at the other model's density (buffer_lane.hpp).
-        while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
-        std::vector<real> volumes;
-        for (std::size_t j = plan.entered; j < lane.size(); ++j) volumes.push_back(m[lane[j].second]);
-        boundary::GivingLane giving =
-            boundary::relay_giving_lane(std::span(beyond).subspan(plan.entered), volumes, area, seg.buffer_depth, dx);
-        plan.kept = giving.kept;
-        plan.positions = std::move(giving.positions);
+        std::vector<real> volumes(lane.size());
+        for (std::size_t j = 0; j < lane.size(); ++j) volumes[j] = m[lane[j].second];
+        plan = boundary::relay_giving_lane(beyond, volumes, area, seg.buffer_depth, dx);
       } else {
         // Stage, rating, free: as in 1D (buffer_lane.hpp).
         while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
@@ -1601,14 +1600,10 @@ void RegionModel::update_open_boundaries(real time) {
             plan.positions.push_back(b);
       }
       const real a = (static_cast<real>(c) + 0.5) * w;
-      const real column_bed =
-          seg.coupled ? setup.bed->elevation(seg.start[0] + a * seg.tangent[0], seg.start[1] + a * seg.tangent[1]) : 0;
-      for (std::size_t j = 0; j < plan.entered; ++j) {
+      for (std::size_t j = 0; j < plan.dropped; ++j) store_.mark_for_removal(lane[j].second);
+      const std::size_t passed = plan.dropped + plan.entered;  // lane particles that leave the lane
+      for (std::size_t j = plan.dropped; j < passed; ++j) {
         const ParticleIndex i = lane[j].second;
-        if (seg.coupled && !receiving) {  // an interface's buffer is the other model's water: it never enters unfed
-          store_.mark_for_removal(i);
-          continue;
-        }
         kind[i] = fluid_kind;  // crosses the edge: fluid, counted at the line
         ++fluid_count_;
         if (receiving) {
@@ -1624,7 +1619,7 @@ void RegionModel::update_open_boundaries(real time) {
           y[i] = seg.start[1] + a * seg.tangent[1] - inside * seg.outward[1];
         }
       }
-      for (std::size_t j = plan.entered + plan.kept; j < lane.size(); ++j) store_.mark_for_removal(lane[j].second);
+      for (std::size_t j = passed + plan.kept; j < lane.size(); ++j) store_.mark_for_removal(lane[j].second);
       const std::size_t created = plan.positions.size() - plan.kept;
       const std::size_t first = created ? store_.append(created) : store_.size();
       kind = store_.data(f_.kind);
@@ -1635,7 +1630,7 @@ void RegionModel::update_open_boundaries(real time) {
       const real un = seg.normal_velocity[c], ut = seg.tangential_velocity[c];
       for (std::size_t j = 0; j < plan.positions.size(); ++j) {
         const bool fresh = j >= plan.kept;
-        const std::size_t i = fresh ? first + (j - plan.kept) : lane[plan.entered + j].second;
+        const std::size_t i = fresh ? first + (j - plan.kept) : lane[passed + j].second;
         if (fresh) {
           store_.data(f_.m)[i] = volume;
           store_.data(f_.V)[i] = volume / d;
@@ -1646,18 +1641,18 @@ void RegionModel::update_open_boundaries(real time) {
           store_.data(f_.inv_lbar)[i] = 1;
           store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
         }
-        if (fresh || conveyor || seg.coupled) {  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
+        if (fresh || conveyor || seg.condition->is_interface()) {  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
           x[i] = seg.start[0] + a * seg.tangent[0] + plan.positions[j] * seg.outward[0];
           y[i] = seg.start[1] + a * seg.tangent[1] + plan.positions[j] * seg.outward[1];
         }
         depth[i] = d;
         u[i] = un * seg.outward[0] + ut * seg.tangent[0];
         v[i] = un * seg.outward[1] + ut * seg.tangent[1];
-        if (seg.coupled) {
+        if (seg.condition->is_interface()) {
           // Interface buffers carry the other model's state where they sit (the overlap).
           const real b = (x[i] - seg.start[0]) * seg.outward[0] + (y[i] - seg.start[1]) * seg.outward[1];
           const couple::PortState p = seg.port.at(b);
-          if (p.area > 0) depth[i] = std::max(p.level - column_bed, real(1e-3) * d);
+          if (p.area > 0) depth[i] = std::max(p.level - seg.column_bed[c], real(1e-3) * d);
           u[i] = p.outward_velocity * seg.outward[0];
           v[i] = p.outward_velocity * seg.outward[1];
           if (receiving) store_.data(f_.m)[i] = volume;
@@ -1674,7 +1669,7 @@ sim::BoundaryTotals RegionModel::boundary_totals() const {
   for (const OpenSegment& seg : segments_) {
     totals.inflow += seg.inflow;
     totals.outflow += seg.outflow;
-    if (seg.coupled) totals.exchange += seg.port.exchange();
+    if (seg.condition->is_interface()) totals.exchange += seg.port.exchange();
   }
   return totals;
 }
@@ -1686,13 +1681,10 @@ std::vector<sim::BoundarySample> RegionModel::boundary_samples() const {
     for (std::size_t c = 0; c < seg.columns; ++c) {
       q -= seg.normal_velocity[c] * seg.depth[c] * seg.column_width;
       depth += seg.depth[c] / static_cast<real>(seg.columns);
-      const real a = (static_cast<real>(c) + 0.5) * seg.column_width;
-      level += (seg.depth[c] + regions_[seg.region].bed->elevation(seg.start[0] + a * seg.tangent[0],
-                                                                     seg.start[1] + a * seg.tangent[1])) /
-               static_cast<real>(seg.columns);
+      level += (seg.depth[c] + seg.column_bed[c]) / static_cast<real>(seg.columns);
     }
-    samples.push_back({seg.condition->name, depth, level, q, seg.coupled ? seg.port.entered : seg.inflow,
-                       seg.coupled ? seg.port.given : seg.outflow});
+    samples.push_back({seg.condition->name, depth, level, q, seg.condition->is_interface() ? seg.port.entered : seg.inflow,
+                       seg.condition->is_interface() ? seg.port.given : seg.outflow});
   }
   return samples;
 }

@@ -73,13 +73,13 @@ TEST_CASE("Conveyor::advance_fed lets in exactly the fed volume, one particle pe
 TEST_CASE("relay_giving_lane: the other model's density from the nearest particle out") {
   const std::vector<real> beyond{0.2, 0.25, 3.0};
   const std::vector<real> volume{1, 1, 1};
-  const boundary::GivingLane lane = boundary::relay_giving_lane(beyond, volume, 2, 1.5, 0.5);
+  const boundary::Conveyor::Plan lane = boundary::relay_giving_lane(beyond, volume, 2, 1.5, 0.5);
   REQUIRE(lane.kept == 3);
   CHECK(lane.positions[0] == doctest::Approx(0.2));
   CHECK(lane.positions[1] == doctest::Approx(0.7));
   CHECK(lane.positions[2] == doctest::Approx(1.2));
   // Filled beyond the last one, a spacing apart, to the depth.
   REQUIRE(lane.positions.size() == 3);
-  const boundary::GivingLane dry = boundary::relay_giving_lane(beyond, volume, 0, 1.5, 0.5);
+  const boundary::Conveyor::Plan dry = boundary::relay_giving_lane(beyond, volume, 0, 1.5, 0.5);
   CHECK(dry.positions.empty());
 }

@@ -75,6 +75,8 @@ struct BoundaryCondition {
   }
   /// True for kinds that only ever let water in (their buffers create particles).
   bool imposes_inflow() const noexcept { return kind == Kind::discharge || kind == Kind::supercritical_inflow; }
+  /// True for one side of a 1D-2D interface (its state and mass come through the coupler).
+  bool is_interface() const noexcept { return kind == Kind::interface; }
 };
 
 }  // namespace sphswe::boundary

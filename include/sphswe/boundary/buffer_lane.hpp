@@ -24,7 +24,8 @@ class Conveyor {
   /// this step; `elapsed`: time since the last step; `depth`: how deep the buffer must reach;
   /// `spacing`: the nominal spacing, which with the first flowing area fixes m0.
   struct Plan {
-    std::size_t entered = 0;      ///< the first `entered` particles enter the domain
+    std::size_t dropped = 0;      ///< the first `dropped` particles leave without entering (a giving interface lane)
+    std::size_t entered = 0;      ///< the next `entered` particles enter the domain
     std::size_t kept = 0;         ///< the next `kept` stay, at beyond[k] = positions[k]
     std::vector<real> positions;  ///< distances beyond the line: kept ones, then new ones
   };
@@ -46,18 +47,14 @@ class Conveyor {
 };
 
 /// The giving side of a 1D-2D interface (couple/port.hpp): its lane's particles (distances
-/// `beyond` >= 0, ascending; volumes `volume`) re-laid outwards from the nearest one at spacing
-/// volume / `area`, the other model's density there. They carry the other model's velocity,
-/// which before a wave front arrives there is still the old one (at rest): moved with it they
-/// would stand in the way of the water that crosses, a wall for a step. Returns how many are
-/// kept (those within `depth`) and their positions, then, beyond the last, new ones one
-/// `spacing` apart (volume area x spacing) that fill the lane to `depth`.
-struct GivingLane {
-  std::size_t kept = 0;
-  std::vector<real> positions;
-};
-GivingLane relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
-                             real spacing);
+/// `beyond`, ascending; volumes `volume`) re-laid outwards from the nearest one outside at
+/// spacing volume / `area`, the other model's density there. They carry the other model's
+/// velocity, which before a wave front arrives there is still the old one (at rest): moved with
+/// it they would stand in the way of the water that crosses, a wall for a step. Those that drifted
+/// back inside are dropped (they are the other model's water: nothing enters a giving lane);
+/// those within `depth` are kept, and new ones one `spacing` apart fill the lane beyond them.
+Conveyor::Plan relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
+                                 real spacing);
 
 /// Distances beyond the line of the particles that fill a non-conveyor lane to `depth`, one
 /// `spacing` apart from its outermost particle (`outermost` < 0: an empty lane, from half a

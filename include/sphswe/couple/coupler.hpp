@@ -42,10 +42,6 @@ class Coupler {
   void exchange();
   /// The coupler's node: reads both models' state after the step, writes their ports.
   StageSpec stage();
-  std::size_t interface_count() const noexcept { return links_.size(); }
-  /// The ports of interface k (side a: the reach end; side b: the region edge).
-  const Port& port_a(std::size_t k) const { return *links_.at(k).a; }
-  const Port& port_b(std::size_t k) const { return *links_.at(k).b; }
 
  private:
   struct Link {

@@ -16,6 +16,13 @@
 #include "sphswe/sim/model.hpp"
 #include "sphswe/sim/volume_ledger.hpp"
 
+namespace sphswe::swe1d {
+class ReachModel;
+}
+namespace sphswe::swe2d {
+class RegionModel;
+}
+
 namespace sphswe::sim {
 
 struct RunOptions {
@@ -53,7 +60,8 @@ class Simulation {
  private:
   struct Probes;
   void build_graph();
-  void build_coupler(const io::Params& root);
+  /// The coupler of the case's [[interface]] tables (none without), between its two models.
+  void build_coupler(const io::Params& root, swe1d::ReachModel* reaches, swe2d::RegionModel* regions);
 
   /// A gauge or profile resolved from the case: where it samples.
   struct GaugeSite {

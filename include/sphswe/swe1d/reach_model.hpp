@@ -157,11 +157,13 @@ class ReachModel final : public sim::Model {
     real time = 0;                                     ///< time of the last update (s)
     boundary::Conveyor conveyor;                       ///< the buffer of an inflow end
     boundary::BoundaryCondition::Memory memory;        ///< the relaxed kinds' incoming invariant
-    bool coupled = false;                              ///< an interface: state and mass through `port`
-    couple::Port port;
+    couple::Port port;                                 ///< an interface's (condition->is_interface())
   };
-  /// A buffer particle's area and velocity (along +s) `beyond` past its end.
-  void buffer_state(const OpenEnd& end, real beyond, real& area, real& velocity) const noexcept;
+  /// The open end of interface boundary `name`, or nullptr.
+  const OpenEnd* find_interface(const std::string& name) const noexcept;
+  /// Buffer particle i takes its end's state: area, velocity and h (an interface's: the other
+  /// model's where i sits).
+  void set_buffer_state(const OpenEnd& end, std::size_t i) noexcept;
   /// Boundary states, conversions between water and buffer, removal and creation (header).
   void update_open_boundaries(real time);
   /// The boundary state of this step, `elapsed` after the last one.

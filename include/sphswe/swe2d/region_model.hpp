@@ -220,12 +220,14 @@ class RegionModel final : public sim::Model {
     real length = 0, column_width = 0, buffer_depth = 0;
     std::size_t columns = 0;
     std::vector<real> depth, normal_velocity, tangential_velocity;  ///< per column (u_n outward)
+    std::vector<real> column_bed;                                  ///< per column: bed elevation at its middle on the line
     std::vector<boundary::Conveyor> conveyors;                     ///< per column of an inflow
     std::vector<boundary::BoundaryCondition::Memory> memory;       ///< per column: relaxed kinds
     real time = 0, inflow = 0, outflow = 0;  ///< time of the last update (s); cumulative volumes (m^3)
-    bool coupled = false;                    ///< an interface: state and mass through `port`
-    couple::Port port;
+    couple::Port port;                       ///< an interface's (condition->is_interface())
   };
+  /// The open segment of interface boundary `name`, or nullptr.
+  const OpenSegment* find_interface(const std::string& name) const noexcept;
   void place_open_boundary_walls(std::size_t r);
   void update_open_boundaries(real time);
   /// The boundary state of every column, `elapsed` after the last one.
