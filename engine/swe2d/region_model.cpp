@@ -26,6 +26,24 @@ constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2, buffer_kind = 3;
 // (2 h_w) in fluid spacings: the initial lattice keeps half a spacing clear of every wall.
 constexpr real repellent_per_spacing = 8, repellent_range = 0.5;
 
+/// 1 / lbar (pass_kernel_moments) of a particle inside a square lattice of its own spacing.
+/// Dummy walls and open-boundary buffers continue the fluid's lattice but have no moments of
+/// their own: they carry this, so that a fluid particle's pair factor 1 / lbar_ij is the same
+/// towards them as towards the water. With 1 instead (1.8 % off at h = 1.3 dx) the pressure
+/// regulariser pushed the water at every wall and buffer: at a discharge inflow it jolted each
+/// entering particle and left the channel's depth 0.6 % low (cases/channel_2d/README.md).
+real lattice_inv_lbar(real h_factor) {
+  const real inv_h = 1 / h_factor;
+  const int reach = static_cast<int>(std::ceil(2 * h_factor));
+  real lbar = 0;
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = -reach; b <= reach; ++b) {
+      const real r2 = real(a * a + b * b);
+      if (r2 > 0) lbar -= Kernel::gradient_factor(std::sqrt(r2), inv_h) * r2;
+    }
+  return 1 / std::clamp(real(0.5) * lbar, real(0.8), real(1.25));
+}
+
 FieldRegistry make_registry() {
   FieldRegistry r;
   auto hot = [&](const char* name, const char* units, const char* what, real pad = 0, bool out = false) {
@@ -213,7 +231,7 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& xj, cons
 
 RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config)
     : regions_(std::move(regions)), config_(config), store_("particles2d", make_registry()),
-      search_(2, config.sort) {
+      search_(2, config.sort), lattice_inv_lbar_(lattice_inv_lbar(config.h_factor)) {
   const FieldRegistry& reg = store_.registry();
   f_.x = reg.require("x");
   f_.y = reg.require("y");
@@ -407,7 +425,7 @@ void RegionModel::place_particles(std::size_t r) {
     store_.data(f_.kind)[i] = fluid_kind;
     store_.data(f_.region)[i] = static_cast<real>(r);
     store_.data(f_.manning)[i] = setup.manning;
-    store_.data(f_.inv_lbar)[i] = 1;
+    store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
     store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
   }
   // Dummy wall particles (fixed; their state is interpolated from the fluid every pass), for
@@ -444,7 +462,7 @@ void RegionModel::place_particles(std::size_t r) {
     store_.data(f_.nx)[i] = w.normal[0];
     store_.data(f_.ny)[i] = w.normal[1];
     store_.data(f_.no_slip)[i] = w.wall < setup.walls.size() && setup.walls[w.wall].no_slip ? 1 : 0;
-    store_.data(f_.inv_lbar)[i] = 1;
+    store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
     store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
   }
   // Repellent particles: one line on every repellent wall, the midpoints of equal parts about
@@ -1406,7 +1424,7 @@ void RegionModel::place_open_boundary_walls(std::size_t r) {
           store_.data(f_.nx)[i] = water[0];
           store_.data(f_.ny)[i] = water[1];
           store_.data(f_.no_slip)[i] = !setup.walls.empty() && setup.walls[0].no_slip ? 1 : 0;
-          store_.data(f_.inv_lbar)[i] = 1;
+          store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
           store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
         }
     }
@@ -1639,7 +1657,7 @@ void RegionModel::update_open_boundaries(real time) {
           kind[i] = buffer_kind;
           store_.data(f_.region)[i] = static_cast<real>(seg.region);
           store_.data(f_.manning)[i] = setup.manning;
-          store_.data(f_.inv_lbar)[i] = 1;
+          store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
           store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
         }
         if (fresh || conveyor || seg.condition->is_interface()) {  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
