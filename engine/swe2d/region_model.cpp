@@ -15,6 +15,7 @@
 
 #include "sphswe/core/error.hpp"
 #include "sphswe/neighbour/traversal.hpp"
+#include "sphswe/sph/lattice_renormalisation.hpp"
 #include "sphswe/sph/wendland_kernel.hpp"
 
 namespace sphswe::swe2d {
@@ -25,24 +26,6 @@ constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2, buffer_kind = 3;
 // Repellent walls: boundary particles per fluid spacing along the wall, and the force's range
 // (2 h_w) in fluid spacings: the initial lattice keeps half a spacing clear of every wall.
 constexpr real repellent_per_spacing = 8, repellent_range = 0.5;
-
-/// 1 / lbar (pass_kernel_moments) of a particle inside a square lattice of its own spacing.
-/// Dummy walls and open-boundary buffers continue the fluid's lattice but have no moments of
-/// their own: they carry this, so that a fluid particle's pair factor 1 / lbar_ij is the same
-/// towards them as towards the water. With 1 instead (1.8 % off at h = 1.3 dx) the pressure
-/// regulariser pushed the water at every wall and buffer: at a discharge inflow it jolted each
-/// entering particle and left the channel's depth 0.6 % low (cases/channel_2d/README.md).
-real lattice_inv_lbar(real h_factor) {
-  const real inv_h = 1 / h_factor;
-  const int reach = static_cast<int>(std::ceil(2 * h_factor));
-  real lbar = 0;
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = -reach; b <= reach; ++b) {
-      const real r2 = real(a * a + b * b);
-      if (r2 > 0) lbar -= Kernel::gradient_factor(std::sqrt(r2), inv_h) * r2;
-    }
-  return 1 / std::clamp(real(0.5) * lbar, real(0.8), real(1.25));
-}
 
 FieldRegistry make_registry() {
   FieldRegistry r;
@@ -231,7 +214,7 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& xj, cons
 
 RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config)
     : regions_(std::move(regions)), config_(config), store_("particles2d", make_registry()),
-      search_(2, config.sort), lattice_inv_lbar_(lattice_inv_lbar(config.h_factor)) {
+      search_(2, config.sort), lattice_inv_lbar_(1 / lattice_lbar<2>(config.h_factor)) {
   const FieldRegistry& reg = store_.registry();
   f_.x = reg.require("x");
   f_.y = reg.require("y");
@@ -1671,7 +1654,10 @@ void RegionModel::update_open_boundaries(real time) {
           // Interface buffers carry the other model's state where they sit (the overlap).
           const real b = (x[i] - seg.start[0]) * seg.outward[0] + (y[i] - seg.start[1]) * seg.outward[1];
           const couple::PortState p = seg.port.at(b);
-          if (p.area > 0) depth[i] = std::max(p.level - seg.column_bed[c], real(1e-3) * d);
+          // The depth down to the bed where the particle sits, not at the line: on a sloping bed
+          // the line's bed gave the buffer a level step of slope x distance (3 mm over the
+          // buffer at S = 1e-3) that pushed the water into the region.
+          if (p.area > 0) depth[i] = std::max(p.level - setup.bed->elevation(x[i], y[i]), real(1e-3) * d);
           u[i] = p.outward_velocity * seg.outward[0];
           v[i] = p.outward_velocity * seg.outward[1];
           if (receiving) store_.data(f_.m)[i] = volume;

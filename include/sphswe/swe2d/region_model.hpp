@@ -252,7 +252,7 @@ class RegionModel final : public sim::Model {
   Fields f_{};
   NeighbourSearch search_;
   real h_cap_ = 0;
-  real lattice_inv_lbar_ = 1;  ///< walls' and buffers' 1 / lbar: a full lattice support's
+  real lattice_inv_lbar_ = 1;  ///< dummy walls' and buffers' 1 / lbar: a full lattice support's (sph/lattice_renormalisation.hpp)
   real min_split_volume_ = 0;
   std::vector<std::vector<bool>> mirror_walls_;  ///< per region, per wall: mirror ghosts?
   std::vector<bool> region_has_mirror_;
