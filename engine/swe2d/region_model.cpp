@@ -1474,6 +1474,20 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
       seg.tangential_velocity[k] = 0;
     }
   } else if (kind == K::discharge) {
+    // A column whose sample is dry beside wet ones (a wall off the lattice lines leaves a strip
+    // without water along it, cases/junction90/README.md) takes the nearest wet column's level
+    // and velocity: read as dry it would be fed near-empty particles (1/45 of the normal volume)
+    // that collapse the time step.
+    for (std::size_t k = 0; k < seg.columns; ++k) {
+      if (wet[k]) continue;
+      std::size_t nearest = seg.columns;
+      for (std::size_t j = 0; j < seg.columns; ++j)
+        if (wet[j] && (nearest == seg.columns || (j > k ? j - k : k - j) < (nearest > k ? nearest - k : k - nearest)))
+          nearest = j;
+      if (nearest == seg.columns) break;  // the whole edge is dry
+      const real level = interior[nearest].depth + seg.column_bed[nearest];
+      interior[k] = {std::max(level - seg.column_bed[k], real(0)), interior[nearest].normal_velocity};
+    }
     // One inflow speed for the whole edge: the discharge spread by depth (characteristic.hpp).
     const real speed = boundary::segment_inflow_speed(
         seg.condition->discharge(time),

@@ -14,6 +14,7 @@
 
 #include "support/case_runner.hpp"
 #include "support/csv_columns.hpp"
+#include "sphswe/swe2d/region_model.hpp"
 
 using namespace sphswe;
 using sphswe::testing::read_csv_columns;
@@ -178,4 +179,26 @@ TEST_CASE("2D stage outflow and supercritical inflow reach their closed-form sta
   CHECK(worst_d <= 0.01);
   CHECK(worst_u <= 0.01);
   CHECK(std::abs(fast.summary.worst_relative_closure) <= 1e-6);
+}
+
+TEST_CASE("2D discharge inflow beside a wall off the lattice lines feeds whole particles") {
+  // The channel 10.95 m wide at spacing 1 m: the lattice keeps half a spacing clear of the wall
+  // at y = 10.95 m, so a strip 0.95 m wide along it starts without water, and the inflow's last
+  // column samples it as dry. It must take its neighbour's state: read as dry, it fed particles
+  // of a few per cent of the normal volume that collapsed the time step (cases/junction90/README.md).
+  const auto run = run_case("channel_2d", {"time.end=60", "region[0].outline=[[0.0,0.0],[200.0,0.0],[200.0,10.95],[0.0,10.95]]"});
+  const auto& model = dynamic_cast<const swe2d::RegionModel&>(run.model());
+  const auto& s = model.store();
+  const auto& f = model.fields();
+  std::vector<double> masses;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.data(f.kind)[i] == 0) masses.push_back(s.data(f.m)[i]);
+  std::sort(masses.begin(), masses.end());
+  const double smallest = masses.front(), median = masses[masses.size() / 2];
+  std::printf("2D inflow beside a wall off the lattice, t = 60 s: %zu water particles, smallest volume %.3g m^3, median "
+              "%.3g m^3, %llu steps, volume closure %.1e\n",
+              masses.size(), smallest, median, static_cast<unsigned long long>(run.summary.steps),
+              run.summary.worst_relative_closure);
+  CHECK(smallest >= 0.5 * median);
+  CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-6);
 }
