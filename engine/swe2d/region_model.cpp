@@ -1120,7 +1120,12 @@ void RegionModel::correct(real dt) {
       v[i] = (v0[i] + dt * dvdt[i]) / (1 + dt * friction);
       x[i] = x0[i] + 0.5 * dt * (u0[i] + u[i]);
       y[i] = y0[i] + 0.5 * dt * (v0[i] + v[i]);
-      if (!config_.depth_by_summation) d[i] = d0[i] * std::exp(dt * dddt[i] / d[i]);
+      // The step was sized so the depth shrinks by at most half at the start-of-step rate
+      // (stable_dt); the mid-step rate of a thin particle among scattering neighbours can be
+      // many times that, and the exponential would take it to nothing in one step (then its
+      // volume m / d explodes and splitting cascades: cases/isolated_building/README.md). Hold
+      // it to the same half; the next step is sized on the new rate.
+      if (!config_.depth_by_summation) d[i] = d0[i] * std::exp(std::max(dt * dddt[i] / d[i], -std::numbers::ln2));
     }
   });
   reflect_at_walls();

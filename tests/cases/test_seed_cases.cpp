@@ -107,3 +107,17 @@ TEST_CASE("isolated_building: 3 s at 0.1 m, the gate's rarefaction and the bore 
   // The bore has reached the four gauges in front of the building.
   for (const char* gauge : {"G1", "G2", "G3", "G4"}) CHECK(depth_at_end(gauge) > 0.02);
 }
+
+TEST_CASE("isolated_building: the whole 30 s at 0.1 m stays stable through the splashes off the building") {
+  // The thin, fast particles thrown off the building and the walls are where a run fails: one of
+  // them once lost its depth to nothing in a single step, its volume exploded and splitting
+  // cascaded into a blow-up at t = 12.9 s (cases/isolated_building/README.md).
+  const CaseRun run = run_case("isolated_building", {"output.frames=false"});
+  const Ledger l = read_ledger(run.out_dir);
+  std::printf("isolated_building, 30 s at 0.1 m: %s, %zu particles, %lld steps, worst closure %.2e, outflow %.3f m^3\n",
+              run.summary.status.c_str(), run.summary.particles_2d, static_cast<long long>(run.summary.steps),
+              l.worst_relative_closure(), l.outflow.back());
+  CHECK(run.summary.status == "completed");
+  CHECK(run.summary.simulated_time >= 30 - 1e-9);
+  CHECK(l.worst_relative_closure() < 1e-9);
+}
