@@ -161,8 +161,8 @@ TEST_CASE("2D lake at rest: irregular wall with arcs and corners, bump, step, is
 
 // Open item of the 2D issue: the run completes its 3 periods with a mean depth error of about
 // 1% of h0, but particles of the shore zone still pair up and the few thrown up the dry slope
-// near the end leave the shoreline radius about 2.1 spacings out, against 2 (chaotic: 1.7-3.2
-// with other settings; cases/thacker_2d/README.md). Reported here, not hidden.
+// near the end leave the shoreline radius 1.7 spacings out in the default run, against 2, and
+// 1.5-3.3 with other settings (chaotic; cases/thacker_2d/README.md). Reported here, not hidden.
 TEST_CASE("2D Thacker paraboloid: 3 periods, depth and shoreline radius" * doctest::may_fail()) {
   const testing::Thacker2D exact{1.0, 0.8, 0.1, 2.0, 2.0, 9.81};
   testing::CaseRun run;
