@@ -1586,7 +1586,7 @@ void RegionModel::update_open_boundaries(real time) {
     real fed = 0, fed_area = 0;
     if (receiving) {
       for (std::size_t c = 0; c < seg.columns; ++c) fed_area += seg.depth[c] * w;
-      fed = seg.port.take(fed_area * port_inward_speed * elapsed[k], elapsed[k], 4 * dx / port_inward_speed);
+      fed = seg.port.take(fed_area * port_inward_speed * elapsed[k], elapsed[k], couple::relaxation_spacings * dx / port_inward_speed);
     }
     for (std::size_t c = 0; c < seg.columns; ++c) {
       const real d = seg.depth[c], area = d * w, inward_speed = -seg.normal_velocity[c];

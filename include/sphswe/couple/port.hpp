@@ -11,7 +11,7 @@
 // ones, and a 2D row crosses in one step), but the receiver must let the water in smoothly:
 // its buffer is a conveyor (boundary/buffer_lane.hpp) that takes from the account at its own
 // flux (area x inward speed), corrected towards an empty account (relaxing over the time the
-// flow takes to pass four spacings). The account may run negative by up to one of the giver's
+// flow takes to pass `relaxation_spacings` spacings). The account may run negative by up to one of the giver's
 // lumps: the receiver lends what the giver is about to hand over (water at the line is in
 // both buffers anyway) rather than hold back a wave front. Exactly what is taken enters, one
 // particle per conveyor volume. What is received and has not entered (the account and the
@@ -23,6 +23,15 @@
 #include "sphswe/simd/batch.hpp"
 
 namespace sphswe::couple {
+
+/// How slowly a receiving buffer works its account off, in spacings of flow. The account is a
+/// sawtooth: a lump (a 1D particle, or a row of 2D ones) lands about once a spacing's travel.
+/// Relaxed over 4 spacings, each lump sped the conveyor up by about 25 % and then slowed it, and
+/// the water entering 2D at a 1D-2D line swung by 20 % in velocity; the interface's level jumped
+/// by up to 1 cm and the coupled uniform channel drifted 1-2 % off the all-1D run. Over 40 the
+/// swing is a tenth of that (cases/coupled_uniform/README.md); the slow drift it is there for
+/// (the receiver's own flux against what the giver hands over) is still worked off in a minute.
+inline constexpr real relaxation_spacings = 40;
 
 /// The other model's state at one distance beyond this side's line.
 struct PortState {
