@@ -1483,13 +1483,14 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     // without water along it, cases/junction90/README.md) takes the nearest wet column's level
     // and velocity: read as dry it would be fed near-empty particles (1/45 of the normal volume)
     // that collapse the time step.
+    const auto apart = [](std::size_t a, std::size_t b) { return a > b ? a - b : b - a; };
     for (std::size_t k = 0; k < seg.columns; ++k) {
       if (wet[k]) continue;
-      std::size_t nearest = seg.columns;
+      const std::size_t none = seg.columns;
+      std::size_t nearest = none;
       for (std::size_t j = 0; j < seg.columns; ++j)
-        if (wet[j] && (nearest == seg.columns || (j > k ? j - k : k - j) < (nearest > k ? nearest - k : k - nearest)))
-          nearest = j;
-      if (nearest == seg.columns) break;  // the whole edge is dry
+        if (wet[j] && (nearest == none || apart(j, k) < apart(nearest, k))) nearest = j;
+      if (nearest == none) break;  // the whole edge is dry
       const real level = interior[nearest].depth + seg.column_bed[nearest];
       interior[k] = {std::max(level - seg.column_bed[k], real(0)), interior[nearest].normal_velocity};
     }

@@ -11,9 +11,9 @@
 // ones, and a 2D row crosses in one step), but the receiver must let the water in smoothly:
 // its buffer is a conveyor (boundary/buffer_lane.hpp) that takes from the account at its own
 // flux (area x inward speed), corrected towards an empty account (relaxing over the time the
-// flow takes to pass `relaxation_spacings` spacings). The account may run negative by up to one of the giver's
-// lumps: the receiver lends what the giver is about to hand over (water at the line is in
-// both buffers anyway) rather than hold back a wave front. Exactly what is taken enters, one
+// flow takes to pass `relaxation_spacings` spacings). The account may run negative by up to
+// one of the giver's lumps: the receiver lends what the giver is about to hand over (water at
+// the line is in both buffers anyway) rather than hold back a wave front. Exactly what is taken enters, one
 // particle per conveyor volume. What is received and has not entered (the account and the
 // conveyors' phases: within about a lump either way) is pending and counts, with its sign, as
 // the receiver's storage. So the exchange (received - given) of the two sides cancels at
