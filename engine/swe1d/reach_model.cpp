@@ -1103,7 +1103,7 @@ void ReachModel::update_open_boundaries(real time) {
     boundary::Conveyor::Plan plan;
     real volume = end.area * spacing;
     if (receiving) {
-      const real taken = end.port.take(end.area * inward_speed * elapsed[e], elapsed[e], couple::relaxation_spacings * spacing / inward_speed);
+      const real taken = end.port.take(end.area * inward_speed * elapsed[e], elapsed[e], end.port.relaxation_time(inward_speed));
       plan = end.conveyor.advance_fed(beyond, end.area, taken, end.buffer_depth, spacing);
       volume = end.conveyor.particle_volume();
     } else if (conveyor) {

@@ -341,6 +341,13 @@ std::size_t RegionModel::region_index(const std::string& name) const {
   throw InputError("no region named '" + name + "'");
 }
 
+void RegionModel::set_lattice_moments(std::size_t i) {
+  // A particle without moments of its own yet (a dummy, a buffer; fluid until its first pass):
+  // those of a full lattice support (sph/lattice_renormalisation.hpp).
+  store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
+  store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+}
+
 void RegionModel::place_particles(std::size_t r) {
   const RegionSetup& setup = regions_[r];
   const geometry::Domain& domain = *setup.domain;
@@ -408,8 +415,7 @@ void RegionModel::place_particles(std::size_t r) {
     store_.data(f_.kind)[i] = fluid_kind;
     store_.data(f_.region)[i] = static_cast<real>(r);
     store_.data(f_.manning)[i] = setup.manning;
-    store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
-    store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+    set_lattice_moments(i);
   }
   // Dummy wall particles (fixed; their state is interpolated from the fluid every pass), for
   // the walls that use them.
@@ -445,8 +451,7 @@ void RegionModel::place_particles(std::size_t r) {
     store_.data(f_.nx)[i] = w.normal[0];
     store_.data(f_.ny)[i] = w.normal[1];
     store_.data(f_.no_slip)[i] = w.wall < setup.walls.size() && setup.walls[w.wall].no_slip ? 1 : 0;
-    store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
-    store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+    set_lattice_moments(i);
   }
   // Repellent particles: one line on every repellent wall, the midpoints of equal parts about
   // db = dx / repellent_per_spacing long of each edge (a midpoint rule for the line integrals
@@ -1412,8 +1417,7 @@ void RegionModel::place_open_boundary_walls(std::size_t r) {
           store_.data(f_.nx)[i] = water[0];
           store_.data(f_.ny)[i] = water[1];
           store_.data(f_.no_slip)[i] = !setup.walls.empty() && setup.walls[0].no_slip ? 1 : 0;
-          store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
-          store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+          set_lattice_moments(i);
         }
     }
   }
@@ -1587,7 +1591,7 @@ void RegionModel::update_open_boundaries(real time) {
     real fed = 0, fed_area = 0;
     if (receiving) {
       for (std::size_t c = 0; c < seg.columns; ++c) fed_area += seg.depth[c] * w;
-      fed = seg.port.take(fed_area * port_inward_speed * elapsed[k], elapsed[k], couple::relaxation_spacings * dx / port_inward_speed);
+      fed = seg.port.take(fed_area * port_inward_speed * elapsed[k], elapsed[k], seg.port.relaxation_time(port_inward_speed));
     }
     for (std::size_t c = 0; c < seg.columns; ++c) {
       const real d = seg.depth[c], area = d * w, inward_speed = -seg.normal_velocity[c];
@@ -1660,8 +1664,7 @@ void RegionModel::update_open_boundaries(real time) {
           kind[i] = buffer_kind;
           store_.data(f_.region)[i] = static_cast<real>(seg.region);
           store_.data(f_.manning)[i] = setup.manning;
-          store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
-          store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
+          set_lattice_moments(i);
         }
         if (fresh || conveyor || seg.condition->is_interface()) {  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
           x[i] = seg.start[0] + a * seg.tangent[0] + plan.positions[j] * seg.outward[0];

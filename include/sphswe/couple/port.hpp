@@ -58,6 +58,9 @@ struct Port {
   /// over the step, `flux_volume` = area x inward speed x `elapsed`, plus account x elapsed /
   /// `relaxation_time`, within [0, account + reserve].
   real take(real flux_volume, real elapsed, real relaxation_time) noexcept;
+  /// The receiver's relaxation time for `take`: `relaxation_spacings` spacings of flow at its
+  /// inward speed.
+  real relaxation_time(real inward_speed) const noexcept { return relaxation_spacings * spacing / inward_speed; }
 
   /// The state at `distance` beyond the line, linear between stations, constant beyond them.
   PortState at(real distance) const noexcept;

@@ -195,6 +195,7 @@ class RegionModel final : public sim::Model {
 
  private:
   void place_particles(std::size_t r);
+  void set_lattice_moments(std::size_t i);  ///< inv_lbar and M of a full lattice support
   void split_thin_particles();
   void update_neighbours(real lookahead);
   void derive_particle_state();
