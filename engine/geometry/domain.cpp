@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <unordered_map>
 
@@ -57,6 +58,22 @@ struct Domain::EdgeIndex {
   void for_cell(long i, long j, F&& f) const {
     const std::size_t c = std::size_t(j * nx + i);
     for (std::size_t k = start[c]; k < start[c + 1]; ++k) f(entries[k]);
+  }
+};
+
+struct Domain::SideRaster {
+  enum Side : std::uint8_t { outside = 0, inside = 1, near_wall = 2 };
+  Point origin{};
+  real h = 1;
+  long nx = 1, ny = 1;
+  std::vector<std::uint8_t> side;  // cell (i, j) = j * nx + i
+
+  // A point's cell, or -1 off the raster. A point that rounding puts in the neighbouring cell
+  // is still answered right: near_wall reaches a hair beyond each cell (see the constructor).
+  long cell(Point p) const noexcept {
+    const real u = (p[0] - origin[0]) / h, w = (p[1] - origin[1]) / h;
+    if (!(u >= 0 && w >= 0 && u < real(nx) && w < real(ny))) return -1;  // NaN too
+    return long(w) * nx + long(u);
   }
 };
 
@@ -130,9 +147,70 @@ Domain::Domain(Outline outer, std::vector<Outline> islands) : outer_(std::move(o
     }
   }
   index_ = std::move(index);
+
+  // The side raster: about 2^20 square cells over the outer box. A cell no wall comes within
+  // its half-diagonal of (plus a hair for rounding) holds no wall, so each of its points is on
+  // the same side as any other; a run of such cells along a row is one connected wall-free
+  // set, so one crossing test answers for the whole run.
+  auto raster = std::make_shared<SideRaster>();
+  constexpr real cells = real(1 << 20);
+  raster->h = std::max(std::sqrt(width * height / cells), std::max(width, height) / 8192);
+  if (!(raster->h > 0)) raster->h = std::max(width, height) > 0 ? std::max(width, height) : 1;
+  raster->origin = box[0];
+  // floor + 1: the raster covers the box's far sides with room to spare, whatever the rounding.
+  raster->nx = long(std::floor(width / raster->h)) + 1;
+  raster->ny = long(std::floor(height / raster->h)) + 1;
+  raster->side.assign(std::size_t(raster->nx * raster->ny), SideRaster::outside);
+  const real reach = raster->h * (real(0.5) * std::numbers::sqrt2 * (1 + 1e-6) + 1e-6);
+  struct Reach {
+    const Edge* edge;
+    std::array<Point, 2> box;
+  };
+  std::vector<Reach> reaches;
+  for (std::size_t w = 0; w <= islands_.size(); ++w)
+    for (const Edge& e : (w == 0 ? outer_ : islands_[w - 1]).edges()) {
+      auto b = detail::edge_box(e);
+      b[0] = {b[0][0] - reach, b[0][1] - reach};
+      b[1] = {b[1][0] + reach, b[1][1] + reach};
+      reaches.push_back({&e, b});
+    }
+  const SideRaster& r = *raster;
+  tbb::parallel_for(tbb::blocked_range<long>(0, r.ny), [&](const tbb::blocked_range<long>& rows) {
+    for (long j = rows.begin(); j != rows.end(); ++j) {
+      std::uint8_t* row = raster->side.data() + j * r.nx;
+      const real y = r.origin[1] + (real(j) + real(0.5)) * r.h;
+      for (const Reach& e : reaches) {
+        if (y < e.box[0][1] || y > e.box[1][1]) continue;
+        const long i0 = std::max(0L, long(std::floor((e.box[0][0] - r.origin[0]) / r.h - real(0.5))));
+        const long i1 = std::min(r.nx - 1, long(std::ceil((e.box[1][0] - r.origin[0]) / r.h - real(0.5))));
+        for (long i = i0; i <= i1; ++i) {
+          if (row[i] == SideRaster::near_wall) continue;
+          const Point centre{r.origin[0] + (real(i) + real(0.5)) * r.h, y};
+          if (detail::closest_on_edge(*e.edge, centre).distance <= reach) row[i] = SideRaster::near_wall;
+        }
+      }
+      for (long i = 0; i < r.nx;) {
+        if (row[i] == SideRaster::near_wall) {
+          ++i;
+          continue;
+        }
+        const Point centre{r.origin[0] + (real(i) + real(0.5)) * r.h, y};
+        const auto side = contains_by_crossing(centre) ? SideRaster::inside : SideRaster::outside;
+        for (; i < r.nx && row[i] != SideRaster::near_wall; ++i) row[i] = side;
+      }
+    }
+  });
+  raster_ = std::move(raster);
 }
 
 bool Domain::contains(Point p) const noexcept {
+  const long c = raster_->cell(p);
+  if (c < 0) return false;  // off the outer box: outside the outer outline
+  const std::uint8_t side = raster_->side[std::size_t(c)];
+  return side == SideRaster::near_wall ? contains_by_crossing(p) : side == SideRaster::inside;
+}
+
+bool Domain::contains_by_crossing(Point p) const noexcept {
   // Crossing numbers along the ray towards +x, as Outline::contains, but only over the edges
   // listed in the cells of p's row from p's cell eastwards (every crossing of the ray is there).
   const EdgeIndex& ix = *index_;

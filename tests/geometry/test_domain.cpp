@@ -340,6 +340,17 @@ void check_against_brute_force(const Domain& d, std::uint64_t seed, int samples)
       points.push_back({e.a[0] + 1e-9, e.a[1]});
       points.push_back({box[0][0] + u(rng) * w, e.a[1]});
     }
+  // Both sides of every edge at distances from round-off to a few side-raster cells (about
+  // 1e-3 of the box), where the raster hands over between its lookup and the crossing test.
+  for (std::size_t wall = 0; wall <= d.islands().size(); ++wall)
+    for (const Edge& e : (wall == 0 ? d.outer() : d.islands()[wall - 1]).edges())
+      for (real t : {0.1, 0.37, 0.5, 0.81})
+        for (real offset : {1e-13, 1e-9, 1e-6, 3e-4, 1e-3, 3e-3}) {
+          const Point q = e.at(t), tangent = e.tangent(t);
+          const real s = offset * std::max(w, h);
+          points.push_back({q[0] - s * tangent[1], q[1] + s * tangent[0]});
+          points.push_back({q[0] + s * tangent[1], q[1] - s * tangent[0]});
+        }
   points.push_back({box[0][0] - 10 * w, box[0][1] - 10 * h});
   points.push_back({box[1][0] + 3 * w, box[0][1] + 0.5 * h});
   std::size_t mismatches = 0, inside = 0;
@@ -378,7 +389,7 @@ void check_against_brute_force(const Domain& d, std::uint64_t seed, int samples)
 
 }  // namespace
 
-TEST_CASE("edge grid answers equal the outlines' own (contains, nearest wall)") {
+TEST_CASE("side raster and edge grid answers equal the outlines' own (contains, nearest wall)") {
   SUBCASE("bend channel with a round and a square island") {
     const Domain d(Outline({{0.4, -2}, {1.2, -2}, {1.2, 0}, {-1.2, 0}, {-1.2, -2}, {-0.4, -2}, {-0.4, 0}, {0.4, 0}},
                            {{2, {0, 0}, true}, {6, {0, 0}, false}}),

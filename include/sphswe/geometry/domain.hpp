@@ -18,8 +18,9 @@ class Domain {
   /// sampled every 2 degrees along arcs: sample containment plus crossing of the sampled curves).
   Domain(Outline outer, std::vector<Outline> islands = {});
 
-  /// Same answer as outer().contains(p) && no islands()[k].contains(p), found through a
-  /// uniform grid of the walls' edges (cost independent of the number of edges far from p).
+  /// Same answer as outer().contains(p) && no islands()[k].contains(p). A fine raster over the
+  /// outer box answers for every cell no wall comes near (a table lookup); points in the cells a
+  /// wall passes near take the crossing test over a uniform grid of the walls' edges.
   bool contains(Point p) const noexcept;
   const Outline& outer() const noexcept { return outer_; }
   const std::vector<Outline>& islands() const noexcept { return islands_; }
@@ -87,12 +88,16 @@ class Domain {
   std::vector<MirrorImage> mirror_images(Point p, real range, const std::vector<bool>& walls) const;
 
  private:
-  struct EdgeIndex;  // uniform grid of cells listing the edges whose bounding boxes touch them
+  struct EdgeIndex;   // uniform grid of cells listing the edges whose bounding boxes touch them
+  struct SideRaster;  // fine grid of cells: inside, outside, or near a wall (ask the edges)
+  /// contains() by crossing numbers over the edge index, exact for any point.
+  bool contains_by_crossing(Point p) const noexcept;
   /// nearest_wall(p).distance < distance, looking only at the cells within that distance.
   bool wall_closer_than(Point p, real distance) const noexcept;
   Outline outer_;
   std::vector<Outline> islands_;
   std::shared_ptr<const EdgeIndex> index_;
+  std::shared_ptr<const SideRaster> raster_;
 };
 
 }  // namespace sphswe::geometry
