@@ -726,7 +726,7 @@ void RegionModel::pass_repellent_walls() {
       const real pressure = phi[a] * g * d[a] * inv_lbar[a], barrier = wall.c2 * wall.h_w;
       dudt[a] += pressure * pressure_x + barrier * barrier_x;
       dvdt[a] += pressure * pressure_y + barrier * barrier_y;
-      wall_a[a] = barrier * std::hypot(barrier_x, barrier_y);
+      wall_a[a] = barrier * planar_length(barrier_x, barrier_y);
     }
   });
 }
@@ -883,7 +883,7 @@ void RegionModel::pass_kernel_moments() {
     real alone = 0;
     if (const Bed2D& bed = *regions_[region_of(i)].bed; !bed.is_flat()) {
       const real moving =
-          std::min(std::hypot(u[i], v[i]) / (std::max(c[i], real(1e-12)) * config_.rest_threshold), real(1));
+          std::min(planar_length(u[i], v[i]) / (std::max(c[i], real(1e-12)) * config_.rest_threshold), real(1));
       alone = std::clamp((real(0.55) - horizontal_sum(acc.shepard)) / real(0.15), real(0), real(1)) * moving * moving;
       if (alone > 0) {
         const real step = 0.1 * h[i];
@@ -899,10 +899,10 @@ void RegionModel::pass_kernel_moments() {
 
     // Rest switch and edges, as in the 1D model (swe1d/reach_model.cpp).
     const real d_i = std::max(d[i], real(1e-12));
-    const real speed = std::hypot(u[i], v[i]);
-    real departure = std::max(speed / std::max(c[i], real(1e-12)), h[i] * std::hypot(gx[i], gy[i]) / d_i);
+    const real speed = planar_length(u[i], v[i]);
+    real departure = std::max(speed / std::max(c[i], real(1e-12)), h[i] * planar_length(gx[i], gy[i]) / d_i);
     const real ex = horizontal_sum(acc.ex), ey = horizontal_sum(acc.ey);
-    const real edge = std::hypot(ex, ey) * h[i];  // about 0.74 at a straight edge (Wendland C2, 2D)
+    const real edge = planar_length(ex, ey) * h[i];  // about 0.74 at a straight edge (Wendland C2, 2D)
     const real shepard = horizontal_sum(acc.shepard);
     const real edge_side = std::clamp((edge - real(0.05)) / real(0.3), real(0), real(1));
     one_sided[i] = std::max(std::clamp((real(0.9) - shepard) / real(0.3), real(0), real(1)),
@@ -914,7 +914,7 @@ void RegionModel::pass_kernel_moments() {
       // move even from rest. Either needs a void (Shepard sum about 1/2) where the support
       // reaches a wall: there the dummy particles fill 85% of it or more, only not symmetrically
       // (corners, the lattice against a curved wall), and that water is neither.
-      const real norm = std::hypot(ex, ey);
+      const real norm = planar_length(ex, ey);
       const real ahead_x = x[i] - 2 * h[i] * ex / norm, ahead_y = y[i] - 2 * h[i] * ey / norm;
       const RegionSetup& setup = regions_[region_of(i)];
       const real void_fraction = std::clamp((real(0.85) - shepard) / real(0.2), real(0), real(1));
@@ -999,7 +999,7 @@ void RegionModel::summation_depth() {
       const real inv_h = 1 / h[i];
       for_each_candidate<real>(candidates, [&](std::size_t j, bool) {
         if (region[j] != region[i]) return;
-        const real r = std::hypot(x[i] - x[j], y[i] - y[j]);
+        const real r = planar_length(x[i] - x[j], y[i] - y[j]);
         w += m[j] * Kernel::value(r, inv_h);
         dw += m[j] * Kernel::h_derivative(r, inv_h);
       });
@@ -1027,7 +1027,7 @@ void RegionModel::summation_depth() {
     real w = 0;
     const real inv_h = 1 / h[i];
     for_each_candidate<real>(candidates, [&](std::size_t j, bool) {
-      if (region[j] == region[i]) w += m[j] * Kernel::value(std::hypot(x[i] - x[j], y[i] - y[j]), inv_h);
+      if (region[j] == region[i]) w += m[j] * Kernel::value(planar_length(x[i] - x[j], y[i] - y[j]), inv_h);
     });
     depth[i] = w;
   });
@@ -1093,7 +1093,7 @@ void RegionModel::predict(real dt) {
       d0[i] = d[i];
       x[i] += half * u0[i];
       y[i] += half * v0[i];
-      const real friction = g * n_manning[i] * n_manning[i] * std::hypot(u0[i], v0[i]) / std::pow(d0[i], 4.0 / 3.0);
+      const real friction = g * n_manning[i] * n_manning[i] * planar_length(u0[i], v0[i]) / std::pow(d0[i], 4.0 / 3.0);
       u[i] = (u0[i] + half * dudt[i]) / (1 + half * friction);
       v[i] = (v0[i] + half * dvdt[i]) / (1 + half * friction);
       if (!config_.depth_by_summation) d[i] = d0[i] * std::exp(half * dddt[i] / d0[i]);
@@ -1120,7 +1120,7 @@ void RegionModel::correct(real dt) {
       }
       if (kind[i] != fluid_kind) continue;
       // Friction with the mid-step speed and depth; position Verlet drift (as in 1D).
-      const real friction = g * n_manning[i] * n_manning[i] * std::hypot(u[i], v[i]) / std::pow(d[i], 4.0 / 3.0);
+      const real friction = g * n_manning[i] * n_manning[i] * planar_length(u[i], v[i]) / std::pow(d[i], 4.0 / 3.0);
       u[i] = (u0[i] + dt * dudt[i]) / (1 + dt * friction);
       v[i] = (v0[i] + dt * dvdt[i]) / (1 + dt * friction);
       x[i] = x0[i] + 0.5 * dt * (u0[i] + u[i]);
@@ -1165,7 +1165,7 @@ StageSpec RegionModel::stage(sim::StepPhase phase, const sim::StepContext& conte
     update_open_boundaries(step.time);
     real umax = 0;
     const real *u = store_.data(f_.u), *v = store_.data(f_.v);
-    for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, std::hypot(u[i], v[i]));
+    for (std::size_t i = 0; i < store_.size(); ++i) umax = std::max(umax, planar_length(u[i], v[i]));
     update_neighbours(1.5 * umax * step.dt);
   };
   bodies.predict = [this](const sim::StepContext& step) { predict(step.dt); };
@@ -1205,9 +1205,9 @@ real RegionModel::stable_dt(real cfl) const {
       [&](const tbb::blocked_range<std::size_t>& range, real dt) {
         for (std::size_t i = range.begin(); i != range.end(); ++i) {
           // Buffer particles bring the boundary's speed to the water next to them: they count too.
-          if (kind[i] == buffer_kind) dt = std::min(dt, cfl * h[i] / (std::hypot(u[i], v[i]) + c[i] + 1e-300));
+          if (kind[i] == buffer_kind) dt = std::min(dt, cfl * h[i] / (planar_length(u[i], v[i]) + c[i] + 1e-300));
           if (kind[i] != fluid_kind) continue;
-          dt = std::min(dt, cfl * h[i] / (std::hypot(u[i], v[i]) + c[i] + 1e-300));
+          dt = std::min(dt, cfl * h[i] / (planar_length(u[i], v[i]) + c[i] + 1e-300));
           // Positivity (Chang, Chang & Garcia 2021): depth may shrink by at most half in a step.
           if (dddt[i] < 0) dt = std::min(dt, 0.5 * d[i] / -dddt[i]);
           // Repellent walls are stiff: the force condition dt <= 0.25 sqrt(h / |a|) (Monaghan 1992).
@@ -1226,7 +1226,7 @@ std::string RegionModel::describe_limiting_particle(real cfl) const {
   const real *d = store_.data(f_.d), *dddt = store_.data(f_.dddt);
   for (std::size_t i = 0; i < n; ++i) {
     if (is_wall(i)) continue;
-    real dt = cfl * h[i] / (std::hypot(u[i], v[i]) + c[i] + 1e-300);
+    real dt = cfl * h[i] / (planar_length(u[i], v[i]) + c[i] + 1e-300);
     if (dddt[i] < 0) dt = std::min(dt, 0.5 * d[i] / -dddt[i]);
     if (dt < best) {
       best = dt;
@@ -1264,7 +1264,7 @@ void RegionModel::refresh_output_fields() {
   const std::size_t n = store_.size();
   const real *u = store_.data(f_.u), *v = store_.data(f_.v);
   real* speed = store_.data(f_.speed);
-  for (std::size_t i = 0; i < n; ++i) speed[i] = std::hypot(u[i], v[i]);
+  for (std::size_t i = 0; i < n; ++i) speed[i] = planar_length(u[i], v[i]);
 }
 
 real RegionModel::stored_volume() const {
