@@ -179,14 +179,36 @@ Domain::Domain(Outline outer, std::vector<Outline> islands) : outer_(std::move(o
     for (long j = rows.begin(); j != rows.end(); ++j) {
       std::uint8_t* row = raster->side.data() + j * r.nx;
       const real y = r.origin[1] + (real(j) + real(0.5)) * r.h;
-      for (const Reach& e : reaches) {
-        if (y < e.box[0][1] || y > e.box[1][1]) continue;
-        const long i0 = std::max(0L, long(std::floor((e.box[0][0] - r.origin[0]) / r.h - real(0.5))));
-        const long i1 = std::min(r.nx - 1, long(std::ceil((e.box[1][0] - r.origin[0]) / r.h - real(0.5))));
+      // Cells whose centres lie in [lo, hi] get the exact distance test.
+      const auto test = [&](const Edge& e, real lo, real hi) {
+        const long i0 = std::max(0L, long(std::floor((lo - r.origin[0]) / r.h - real(0.5))));
+        const long i1 = std::min(r.nx - 1, long(std::ceil((hi - r.origin[0]) / r.h - real(0.5))));
         for (long i = i0; i <= i1; ++i) {
           if (row[i] == SideRaster::near_wall) continue;
           const Point centre{r.origin[0] + (real(i) + real(0.5)) * r.h, y};
-          if (detail::closest_on_edge(*e.edge, centre).distance <= reach) row[i] = SideRaster::near_wall;
+          if (detail::closest_on_edge(e, centre).distance <= reach) row[i] = SideRaster::near_wall;
+        }
+      };
+      for (const Reach& c : reaches) {
+        if (y < c.box[0][1] || y > c.box[1][1]) continue;
+        const Edge& e = *c.edge;
+        if (e.arc) {
+          // Within reach of the arc means within reach of its circle: the ring's chords on this
+          // row (widened by twice the 1e-6 R an arc's end may sit off its circle).
+          const real dy = y - e.centre[1], slack = reach + 2e-6 * e.radius;
+          const real outer = e.radius + slack, inner = std::max(real(0), e.radius - slack);
+          const real far = std::sqrt(std::max(real(0), outer * outer - dy * dy));
+          const real near = std::abs(dy) < inner ? std::sqrt(inner * inner - dy * dy) : real(0);
+          test(e, std::max(c.box[0][0], e.centre[0] - far), std::min(c.box[1][0], e.centre[0] - near));
+          test(e, std::max(c.box[0][0], e.centre[0] + near), std::min(c.box[1][0], e.centre[0] + far));
+        } else if (e.a[1] != e.b[1]) {
+          // The segment's part within reach of the row in y, widened by reach in x.
+          const real t0 = std::clamp((y - reach - e.a[1]) / (e.b[1] - e.a[1]), real(0), real(1));
+          const real t1 = std::clamp((y + reach - e.a[1]) / (e.b[1] - e.a[1]), real(0), real(1));
+          const real x0 = e.a[0] + t0 * (e.b[0] - e.a[0]), x1 = e.a[0] + t1 * (e.b[0] - e.a[0]);
+          test(e, std::min(x0, x1) - reach, std::max(x0, x1) + reach);
+        } else {
+          test(e, c.box[0][0], c.box[1][0]);
         }
       }
       for (long i = 0; i < r.nx;) {
