@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "sphswe/core/error.hpp"
+#include "sphswe/couple/characteristic_hand_over.hpp"
 #include "sphswe/neighbour/traversal.hpp"
 #include "sphswe/sph/wendland_kernel.hpp"
 
@@ -1012,10 +1013,17 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
   if (end.condition->is_interface()) {  // the other model's state at the line (the coupler's stations)
     end.port.buffer_depth = end.buffer_depth;
     const couple::PortState p = end.port.at(0);
-    end.area = p.area;
-    end.level = p.level;
-    end.depth = std::max(p.level - zb, real(0));
-    end.velocity = -inward * p.outward_velocity;
+    // Moved towards where the two sides' Riemann invariants meet (couple/characteristic_hand_over.hpp).
+    const couple::HandOverCorrection c =
+        wet ? couple::characteristic_correction(interior.depth, interior.normal_velocity, p.level - zb,
+                                                p.outward_velocity, config_.gravity)
+            : couple::HandOverCorrection{};
+    end.hand_over_area = section.top_width(std::max(p.level - zb, real(0))) * c.level;
+    end.hand_over_velocity = -inward * c.outward_velocity;
+    end.area = std::max(p.area + end.hand_over_area, real(0));
+    end.level = p.level + c.level;
+    end.depth = std::max(end.level - zb, real(0));
+    end.velocity = -inward * p.outward_velocity + end.hand_over_velocity;
     return;
   }
   const boundary::State b = end.condition->state(time, elapsed, section, zb, interior, config_.gravity, end.memory);
@@ -1034,8 +1042,8 @@ void ReachModel::set_buffer_state(const OpenEnd& end, std::size_t i) noexcept {
     const real s = store_.data(f_.sg)[i] - offset_[end.reach];
     const couple::PortState p = end.port.at(end.upstream ? -s : s - reaches_[end.reach].reach->length());
     if (p.area > 0) {
-      A[i] = p.area;
-      u[i] = (end.upstream ? -1 : 1) * p.outward_velocity;
+      A[i] = std::max(p.area + end.hand_over_area, real(1e-3) * p.area);
+      u[i] = (end.upstream ? -1 : 1) * p.outward_velocity + end.hand_over_velocity;
     }
   }
   store_.data(f_.h)[i] = std::min(std::max(config_.h_factor * store_.data(f_.m)[i] / A[i], h_floor_[end.reach]), h_cap_);
