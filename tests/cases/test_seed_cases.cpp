@@ -68,7 +68,8 @@ ShortRun bend(const std::string& file, int reaches) {
 ShortRun junction(const std::string& file, int reaches) {
   // 0.0914 m = B / 10 keeps every wall and interface on the lattice. Strips: 2 x B (0.914 m) x
   // about 0.4 m (2 h + spacing at this spacing) x 0.3 m.
-  return {"junction90", file, 5.0, 0.0914, reaches, 0.0425 + 0.1275, 2 * 0.914 * 0.4 * 0.3};
+  return {"junction90", file, 5.0, 0.0914, reaches, 0.0425 + 0.1275, 2 * 0.914 * 0.4 * 0.3,
+          std::numeric_limits<double>::infinity(), {}};
 }
 
 }  // namespace
