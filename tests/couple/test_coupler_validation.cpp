@@ -118,29 +118,52 @@ TEST_CASE("coupled uniform flow: the ledger closes and the exchange cancels") {
   check_ledger(coupled_run("coupled_uniform"), "coupled_uniform");
 }
 
-TEST_CASE("coupled uniform flow: within 0.5 % of the all-1D run, no level step above 0.2 %" * doctest::may_fail()) {
-  const auto& coupled = coupled_run("coupled_uniform");
-  const auto reference = run_case("coupled_uniform", {"output.frames=false"}, "all_1d.toml");
-  const Profile one = reach_profile(reference.out_dir, "channel", 600);
-  const Profile upper = reach_profile(coupled.out_dir, "upper", 600);
-  const Profile middle = region_profile(coupled.out_dir, "middle", 600);
-  const Profile lower = reach_profile(coupled.out_dir, "lower", 600);
-  double worst_d = 0, worst_q = 0;
-  for (const Profile* p : {&upper, &middle, &lower})
-    for (std::size_t k = 0; k < p->x.size(); ++k) {
-      worst_d = std::max(worst_d, std::abs(p->d[k] / interpolate(one.x, one.d, p->x[k]) - 1));
-      worst_q = std::max(worst_q, std::abs(p->q[k] / interpolate(one.x, one.q, p->x[k]) - 1));
-    }
-  const double depth = 0.968886;
-  const double step_upper = (level_at_line(middle, 200) - level_at_line(upper, 200)) / depth;
-  const double step_lower = (level_at_line(lower, 400) - level_at_line(middle, 400)) / depth;
-  std::printf("coupled_uniform vs all-1D at t = 600 s: depth %.2f %%, discharge %.2f %% (largest); level step "
-              "%.2f %% of depth at x = 200 m, %.2f %% at x = 400 m\n",
-              100 * worst_d, 100 * worst_q, 100 * step_upper, 100 * step_lower);
-  CHECK(worst_d <= 0.005);
-  CHECK(worst_q <= 0.005);
-  CHECK(std::abs(step_upper) <= 0.002);
-  CHECK(std::abs(step_lower) <= 0.002);
+namespace {
+
+/// The coupled uniform channel against its all-1D run at t = 600 s (run once, shared).
+struct UniformComparison {
+  double worst_d = 0, worst_q = 0;    ///< largest relative depth and discharge difference
+  double step_upper = 0, step_lower = 0;  ///< level steps at x = 200 and 400 m, over the depth
+};
+const UniformComparison& uniform_comparison() {
+  static const UniformComparison result = [] {
+    const auto& coupled = coupled_run("coupled_uniform");
+    const auto reference = run_case("coupled_uniform", {"output.frames=false"}, "all_1d.toml");
+    const Profile one = reach_profile(reference.out_dir, "channel", 600);
+    const Profile upper = reach_profile(coupled.out_dir, "upper", 600);
+    const Profile middle = region_profile(coupled.out_dir, "middle", 600);
+    const Profile lower = reach_profile(coupled.out_dir, "lower", 600);
+    UniformComparison c;
+    for (const Profile* p : {&upper, &middle, &lower})
+      for (std::size_t k = 0; k < p->x.size(); ++k) {
+        c.worst_d = std::max(c.worst_d, std::abs(p->d[k] / interpolate(one.x, one.d, p->x[k]) - 1));
+        c.worst_q = std::max(c.worst_q, std::abs(p->q[k] / interpolate(one.x, one.q, p->x[k]) - 1));
+      }
+    const double depth = 0.968886;
+    c.step_upper = (level_at_line(middle, 200) - level_at_line(upper, 200)) / depth;
+    c.step_lower = (level_at_line(lower, 400) - level_at_line(middle, 400)) / depth;
+    std::printf("coupled_uniform vs all-1D at t = 600 s: depth %.2f %%, discharge %.2f %% (largest); level step "
+                "%.2f %% of depth at x = 200 m, %.2f %% at x = 400 m\n",
+                100 * c.worst_d, 100 * c.worst_q, 100 * c.step_upper, 100 * c.step_lower);
+    return c;
+  }();
+  return result;
+}
+
+}  // namespace
+
+TEST_CASE("coupled uniform flow: depth and discharge within 0.5 % of the all-1D run") {
+  const UniformComparison& c = uniform_comparison();
+  CHECK(c.worst_d <= 0.005);
+  CHECK(c.worst_q <= 0.005);
+}
+
+// Open: the 2D entry's pressure regulariser holds a step of about -0.5 % at the 1D -> 2D line
+// (cases/coupled_uniform/README.md).
+TEST_CASE("coupled uniform flow: no level step above 0.2 % of the depth at the interfaces" * doctest::may_fail()) {
+  const UniformComparison& c = uniform_comparison();
+  CHECK(std::abs(c.step_upper) <= 0.002);
+  CHECK(std::abs(c.step_lower) <= 0.002);
 }
 
 TEST_CASE("coupled dam break: the ledger closes and the exchange cancels") {
