@@ -27,4 +27,9 @@ real Port::take(real flux_volume, real elapsed, real relaxation_time) noexcept {
   return taken;
 }
 
+void Port::set_hand_over(const boundary::State& own, real bed, real g) noexcept {
+  const PortState p = at(0);
+  hand_over = p.area > 0 ? characteristic_correction(own, {p.level - bed, p.outward_velocity}, g) : HandOverCorrection{};
+}
+
 }  // namespace sphswe::couple

@@ -154,25 +154,24 @@ Domain::Domain(Outline outer, std::vector<Outline> islands) : outer_(std::move(o
   // set, so one crossing test answers for the whole run.
   auto raster = std::make_shared<SideRaster>();
   constexpr real cells = real(1 << 20);
-  raster->h = std::max(std::sqrt(width * height / cells), std::max(width, height) / 8192);
-  if (!(raster->h > 0)) raster->h = std::max(width, height) > 0 ? std::max(width, height) : 1;
+  raster->h = std::max(std::sqrt(width * height / cells), std::max(width, height) / 8192);  // > 0: outlines have area
   raster->origin = box[0];
   // floor + 1: the raster covers the box's far sides with room to spare, whatever the rounding.
   raster->nx = long(std::floor(width / raster->h)) + 1;
   raster->ny = long(std::floor(height / raster->h)) + 1;
   raster->side.assign(std::size_t(raster->nx * raster->ny), SideRaster::outside);
   const real reach = raster->h * (real(0.5) * std::numbers::sqrt2 * (1 + 1e-6) + 1e-6);
-  struct Reach {
+  struct EdgeBand {  // an edge and its bounding box widened by `reach`
     const Edge* edge;
     std::array<Point, 2> box;
   };
-  std::vector<Reach> reaches;
+  std::vector<EdgeBand> bands;
   for (std::size_t w = 0; w <= islands_.size(); ++w)
     for (const Edge& e : (w == 0 ? outer_ : islands_[w - 1]).edges()) {
       auto b = detail::edge_box(e);
       b[0] = {b[0][0] - reach, b[0][1] - reach};
       b[1] = {b[1][0] + reach, b[1][1] + reach};
-      reaches.push_back({&e, b});
+      bands.push_back({&e, b});
     }
   const SideRaster& r = *raster;
   tbb::parallel_for(tbb::blocked_range<long>(0, r.ny), [&](const tbb::blocked_range<long>& rows) {
@@ -189,7 +188,7 @@ Domain::Domain(Outline outer, std::vector<Outline> islands) : outer_(std::move(o
           if (detail::closest_on_edge(e, centre).distance <= reach) row[i] = SideRaster::near_wall;
         }
       };
-      for (const Reach& c : reaches) {
+      for (const EdgeBand& c : bands) {
         if (y < c.box[0][1] || y > c.box[1][1]) continue;
         const Edge& e = *c.edge;
         if (e.arc) {

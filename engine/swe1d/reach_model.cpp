@@ -13,7 +13,6 @@
 #include <stdexcept>
 
 #include "sphswe/core/error.hpp"
-#include "sphswe/couple/characteristic_hand_over.hpp"
 #include "sphswe/neighbour/traversal.hpp"
 #include "sphswe/sph/wendland_kernel.hpp"
 
@@ -1014,16 +1013,13 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
     end.port.buffer_depth = end.buffer_depth;
     const couple::PortState p = end.port.at(0);
     // Moved towards where the two sides' Riemann invariants meet (couple/characteristic_hand_over.hpp).
-    const couple::HandOverCorrection c =
-        wet ? couple::characteristic_correction(interior.depth, interior.normal_velocity, p.level - zb,
-                                                p.outward_velocity, config_.gravity)
-            : couple::HandOverCorrection{};
+    end.port.set_hand_over(interior, zb, config_.gravity);
+    const couple::HandOverCorrection& c = end.port.hand_over;
     end.hand_over_area = section.top_width(std::max(p.level - zb, real(0))) * c.level;
-    end.hand_over_velocity = -inward * c.outward_velocity;
     end.area = std::max(p.area + end.hand_over_area, real(0));
     end.level = p.level + c.level;
     end.depth = std::max(end.level - zb, real(0));
-    end.velocity = -inward * p.outward_velocity + end.hand_over_velocity;
+    end.velocity = -inward * (p.outward_velocity + c.outward_velocity);
     return;
   }
   const boundary::State b = end.condition->state(time, elapsed, section, zb, interior, config_.gravity, end.memory);
@@ -1043,7 +1039,7 @@ void ReachModel::set_buffer_state(const OpenEnd& end, std::size_t i) noexcept {
     const couple::PortState p = end.port.at(end.upstream ? -s : s - reaches_[end.reach].reach->length());
     if (p.area > 0) {
       A[i] = std::max(p.area + end.hand_over_area, real(1e-3) * p.area);
-      u[i] = (end.upstream ? -1 : 1) * p.outward_velocity + end.hand_over_velocity;
+      u[i] = (end.upstream ? -1 : 1) * (p.outward_velocity + end.port.hand_over.outward_velocity);
     }
   }
   store_.data(f_.h)[i] = std::min(std::max(config_.h_factor * store_.data(f_.m)[i] / A[i], h_floor_[end.reach]), h_cap_);

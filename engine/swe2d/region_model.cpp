@@ -1487,13 +1487,13 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
       own_velocity += interior[k].normal_velocity;
       wet_columns += 1;
     }
-    seg.hand_over = wet_columns > 0 && p.area > 0
-                        ? couple::characteristic_correction(own_depth / wet_columns, own_velocity / wet_columns,
-                                                            p.level - bed, p.outward_velocity, g)
-                        : couple::HandOverCorrection{};
+    seg.port.set_hand_over(
+        wet_columns > 0 ? boundary::State{own_depth / wet_columns, own_velocity / wet_columns} : boundary::State{}, bed,
+        g);
+    const couple::HandOverCorrection& c = seg.port.hand_over;
     for (std::size_t k = 0; k < seg.columns; ++k) {
-      seg.depth[k] = p.area > 0 ? std::max(p.level + seg.hand_over.level - seg.column_bed[k], real(0)) : 0;
-      seg.normal_velocity[k] = p.outward_velocity + seg.hand_over.outward_velocity;
+      seg.depth[k] = p.area > 0 ? std::max(p.level + c.level - seg.column_bed[k], real(0)) : 0;
+      seg.normal_velocity[k] = p.outward_velocity + c.outward_velocity;
       seg.tangential_velocity[k] = 0;
     }
   } else if (kind == K::discharge) {
@@ -1694,10 +1694,10 @@ void RegionModel::update_open_boundaries(real time) {
           // The depth down to the bed where the particle sits, not at the line: on a sloping bed
           // the line's bed gave the buffer a level step of slope x distance (3 mm over the
           // buffer at S = 1e-3) that pushed the water into the region.
-          if (p.area > 0)
-            depth[i] = std::max(p.level + seg.hand_over.level - setup.bed->elevation(x[i], y[i]), real(1e-3) * d);
-          u[i] = (p.outward_velocity + seg.hand_over.outward_velocity) * seg.outward[0];
-          v[i] = (p.outward_velocity + seg.hand_over.outward_velocity) * seg.outward[1];
+          const couple::HandOverCorrection& c = seg.port.hand_over;
+          if (p.area > 0) depth[i] = std::max(p.level + c.level - setup.bed->elevation(x[i], y[i]), real(1e-3) * d);
+          u[i] = (p.outward_velocity + c.outward_velocity) * seg.outward[0];
+          v[i] = (p.outward_velocity + c.outward_velocity) * seg.outward[1];
           if (receiving) store_.data(f_.m)[i] = volume;
           store_.data(f_.V)[i] = store_.data(f_.m)[i] / depth[i];
           store_.data(f_.h)[i] = std::min(config_.h_factor * std::sqrt(store_.data(f_.V)[i]), h_cap_);

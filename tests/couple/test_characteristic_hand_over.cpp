@@ -13,7 +13,7 @@ constexpr real g = 9.81;
 }
 
 TEST_CASE("the same state on both sides: no correction") {
-  const auto c = couple::characteristic_correction(0.9689, 1.032, 0.9689, 1.032, g);
+  const auto c = couple::characteristic_correction({0.9689, 1.032}, {0.9689, 1.032}, g);
   CHECK(std::abs(c.level) < 1e-14);  // round-off of sqrt and square
   CHECK(std::abs(c.outward_velocity) < 1e-14);
 }
@@ -22,7 +22,7 @@ TEST_CASE("a bore at the line, the other side still at rest: the buffer takes th
   // Stoker's middle state for 1 m | 0.5 m (cases/coupled_dambreak): h_m = 0.7269 m behind the
   // bore, moving out of this side at u_m; the other side still at rest at 0.5 m.
   const real h_m = 0.7269, u_m = 2 * (std::sqrt(g * 1.0) - std::sqrt(g * h_m));
-  const auto c = couple::characteristic_correction(h_m, u_m, 0.5, 0, g);
+  const auto c = couple::characteristic_correction({h_m, u_m}, {0.5, 0}, g);
   const real depth = 0.5 + c.level, velocity = 0 + c.outward_velocity;
   MESSAGE("corrected state " << depth << " m, " << velocity << " m/s; the bore's " << h_m << " m, " << u_m << " m/s");
   // Both invariants are kept: the outgoing one of this side, the incoming one of the other.
@@ -36,9 +36,9 @@ TEST_CASE("a bore at the line, the other side still at rest: the buffer takes th
 }
 
 TEST_CASE("no correction where either side is dry or not subcritical") {
-  CHECK(couple::characteristic_correction(0, 0, 1, 0, g).level == 0);
-  CHECK(couple::characteristic_correction(1, 0, 0, 0, g).level == 0);
+  CHECK(couple::characteristic_correction({0, 0}, {1, 0}, g).level == 0);
+  CHECK(couple::characteristic_correction({1, 0}, {0, 0}, g).level == 0);
   const real c1 = std::sqrt(g * 1.0);
-  CHECK(couple::characteristic_correction(1, 1.5 * c1, 1, 0, g).level == 0);   // supercritical outflow
-  CHECK(couple::characteristic_correction(1, 0, 1, -1.5 * c1, g).level == 0);  // supercritical inflow
+  CHECK(couple::characteristic_correction({1, 1.5 * c1}, {1, 0}, g).level == 0);   // supercritical outflow
+  CHECK(couple::characteristic_correction({1, 0}, {1, -1.5 * c1}, g).level == 0);  // supercritical inflow
 }

@@ -20,6 +20,7 @@
 // every step, and the ledger of the whole closes.
 #include <vector>
 
+#include "sphswe/couple/characteristic_hand_over.hpp"
 #include "sphswe/simd/batch.hpp"
 
 namespace sphswe::couple {
@@ -64,6 +65,14 @@ struct Port {
 
   /// The state at `distance` beyond the line, linear between stations, constant beyond them.
   PortState at(real distance) const noexcept;
+
+  /// Set by the model each step (set_hand_over): what its buffer adds to the other model's
+  /// state, characteristic_hand_over.hpp.
+  HandOverCorrection hand_over;
+  /// hand_over from this side's own water next to the line (`own`, velocity out of this side)
+  /// and the other model's state at the line above the bed `bed` there; none where the other
+  /// side is dry.
+  void set_hand_over(const boundary::State& own, real bed, real g) noexcept;
   /// Received and not yet entered: part of the receiving model's storage (m^3).
   real pending() const noexcept { return received - entered; }
   /// Net volume the model received at this interface (m^3; negative: it gave).

@@ -158,7 +158,7 @@ class ReachModel final : public sim::Model {
     boundary::Conveyor conveyor;                       ///< the buffer of an inflow end
     boundary::BoundaryCondition::Memory memory;        ///< the relaxed kinds' incoming invariant
     couple::Port port;                                 ///< an interface's (condition->is_interface())
-    real hand_over_area = 0, hand_over_velocity = 0;   ///< an interface buffer's characteristic correction (along +s)
+    real hand_over_area = 0;  ///< an interface buffer's port.hand_over as an area (top width at the line x level)
   };
   /// The open end of interface boundary `name`, or nullptr.
   const OpenEnd* find_interface(const std::string& name) const noexcept;

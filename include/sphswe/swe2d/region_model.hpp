@@ -91,7 +91,6 @@
 #include <string>
 #include <vector>
 
-#include "sphswe/couple/characteristic_hand_over.hpp"
 #include "sphswe/boundary/boundary_condition.hpp"
 #include "sphswe/boundary/buffer_lane.hpp"
 #include "sphswe/geometry/domain.hpp"
@@ -227,7 +226,6 @@ class RegionModel final : public sim::Model {
     std::vector<boundary::BoundaryCondition::Memory> memory;       ///< per column: relaxed kinds
     real time = 0, inflow = 0, outflow = 0;  ///< time of the last update (s); cumulative volumes (m^3)
     couple::Port port;                       ///< an interface's (condition->is_interface())
-    couple::HandOverCorrection hand_over;    ///< an interface buffer's characteristic correction
   };
   /// The open segment of interface boundary `name`, or nullptr.
   const OpenSegment* find_interface(const std::string& name) const noexcept;
