@@ -129,10 +129,15 @@ TEST_CASE("SIMD and scalar pair passes give the same rates") {
   }
   const auto& f = a.fields();
   real worst = 0, scale = 0;
+  // Matched by particle id: round-off can put a particle on either side of a cell boundary, and
+  // the two stores then sort it differently.
+  REQUIRE(a.store().size() == b.store().size());
   for (std::size_t i = 0; i < a.store().size(); ++i) {
+    const auto j = b.store().index_of(a.store().ids()[i]);
+    REQUIRE(j.has_value());
     scale = std::max(scale, std::abs(a.store().data(f.dudt)[i]));
-    worst = std::max(worst, std::abs(a.store().data(f.dudt)[i] - b.store().data(f.dudt)[i]));
-    worst = std::max(worst, std::abs(a.store().data(f.dvdt)[i] - b.store().data(f.dvdt)[i]));
+    worst = std::max(worst, std::abs(a.store().data(f.dudt)[i] - b.store().data(f.dudt)[*j]));
+    worst = std::max(worst, std::abs(a.store().data(f.dvdt)[i] - b.store().data(f.dvdt)[*j]));
   }
   MESSAGE("SIMD vs scalar after 5 steps: worst acceleration difference " << worst << " m/s^2 (scale " << scale << ")");
   CHECK(scale > 0.1);
