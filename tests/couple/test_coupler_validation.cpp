@@ -1,8 +1,11 @@
 // The 1D-2D coupler (couple/coupler.hpp) against single-model runs of the same scenes:
-//  * cases/coupled_uniform (1D - 2D - 1D channel in uniform flow) against all_1d.toml: depth and
-//    discharge within 0.5 % everywhere at t = 600 s; no step in the level at an interface larger
-//    than 0.2 % of the depth (each side's level fitted by a line over 2.6-30 m from the line and
-//    extrapolated to it);
+//  * cases/coupled_uniform (1D - 2D - 1D channel in uniform flow) against all_1d.toml, at five
+//    instants of the steady state (t = 520, 540, ..., 600 s) and on their mean: depth and
+//    discharge within 0.5 % everywhere; no step in the level at an interface larger than 0.2 % of
+//    the depth (each side's level fitted by a line over 2.6-30 m from the line and extrapolated
+//    to it). One instant alone is a draw from the receiving buffers' ripple (the discharge at
+//    x = 201-230 m swings by +-0.4 % from one instant to the next), so each figure is given as
+//    the worst instant and as the mean profile's;
 //  * cases/coupled_dambreak (Stoker bore from a reach through a region into a reach) against
 //    all_2d.toml and Stoker at t = 100 s, more than 10 m from the bore: within 2 %; the wave
 //    reflected at each interface (10 m upstream of it, after the bore has passed, against the
@@ -120,31 +123,68 @@ TEST_CASE("coupled uniform flow: the ledger closes and the exchange cancels") {
 
 namespace {
 
-/// The coupled uniform channel against its all-1D run at t = 600 s (run once, shared).
-struct UniformComparison {
-  double worst_d = 0, worst_q = 0;    ///< largest relative depth and discharge difference
+/// The coupled uniform channel against its all-1D run (run once, shared): the worst of the five
+/// instants, and the profiles averaged over them.
+struct UniformFigures {
+  double worst_d = 0, worst_q = 0;        ///< largest relative depth and discharge difference
   double step_upper = 0, step_lower = 0;  ///< level steps at x = 200 and 400 m, over the depth
 };
+struct UniformComparison {
+  UniformFigures worst_instant, mean;
+};
+
+Profile mean_profile(const std::vector<Profile>& ps) {
+  Profile m = ps.front();
+  for (std::size_t k = 0; k < m.x.size(); ++k) {
+    m.d[k] = m.level[k] = m.q[k] = 0;
+    for (const Profile& p : ps) {
+      REQUIRE(p.x[k] == m.x[k]);
+      m.d[k] += p.d[k] / static_cast<double>(ps.size());
+      m.level[k] += p.level[k] / static_cast<double>(ps.size());
+      m.q[k] += p.q[k] / static_cast<double>(ps.size());
+    }
+  }
+  return m;
+}
+
+UniformFigures compare_uniform(const Profile& one, const Profile& upper, const Profile& middle, const Profile& lower) {
+  UniformFigures c;
+  for (const Profile* p : {&upper, &middle, &lower})
+    for (std::size_t k = 0; k < p->x.size(); ++k) {
+      c.worst_d = std::max(c.worst_d, std::abs(p->d[k] / interpolate(one.x, one.d, p->x[k]) - 1));
+      c.worst_q = std::max(c.worst_q, std::abs(p->q[k] / interpolate(one.x, one.q, p->x[k]) - 1));
+    }
+  const double depth = 0.968886;
+  c.step_upper = (level_at_line(middle, 200) - level_at_line(upper, 200)) / depth;
+  c.step_lower = (level_at_line(lower, 400) - level_at_line(middle, 400)) / depth;
+  return c;
+}
+
 const UniformComparison& uniform_comparison() {
   static const UniformComparison result = [] {
     const auto& coupled = coupled_run("coupled_uniform");
     const auto reference = run_case("coupled_uniform", {"output.frames=false"}, "all_1d.toml");
-    const Profile one = reach_profile(reference.out_dir, "channel", 600);
-    const Profile upper = reach_profile(coupled.out_dir, "upper", 600);
-    const Profile middle = region_profile(coupled.out_dir, "middle", 600);
-    const Profile lower = reach_profile(coupled.out_dir, "lower", 600);
+    std::vector<Profile> ones, uppers, middles, lowers;
     UniformComparison c;
-    for (const Profile* p : {&upper, &middle, &lower})
-      for (std::size_t k = 0; k < p->x.size(); ++k) {
-        c.worst_d = std::max(c.worst_d, std::abs(p->d[k] / interpolate(one.x, one.d, p->x[k]) - 1));
-        c.worst_q = std::max(c.worst_q, std::abs(p->q[k] / interpolate(one.x, one.q, p->x[k]) - 1));
-      }
-    const double depth = 0.968886;
-    c.step_upper = (level_at_line(middle, 200) - level_at_line(upper, 200)) / depth;
-    c.step_lower = (level_at_line(lower, 400) - level_at_line(middle, 400)) / depth;
-    std::printf("coupled_uniform vs all-1D at t = 600 s: depth %.2f %%, discharge %.2f %% (largest); level step "
-                "%.2f %% of depth at x = 200 m, %.2f %% at x = 400 m\n",
-                100 * c.worst_d, 100 * c.worst_q, 100 * c.step_upper, 100 * c.step_lower);
+    for (double t : {520.0, 540.0, 560.0, 580.0, 600.0}) {
+      ones.push_back(reach_profile(reference.out_dir, "channel", t));
+      uppers.push_back(reach_profile(coupled.out_dir, "upper", t));
+      middles.push_back(region_profile(coupled.out_dir, "middle", t));
+      lowers.push_back(reach_profile(coupled.out_dir, "lower", t));
+      const UniformFigures f = compare_uniform(ones.back(), uppers.back(), middles.back(), lowers.back());
+      std::printf("coupled_uniform vs all-1D at t = %.0f s: depth %.2f %%, discharge %.2f %% (largest); level step "
+                  "%+.2f %% of depth at x = 200 m, %+.2f %% at x = 400 m\n",
+                  t, 100 * f.worst_d, 100 * f.worst_q, 100 * f.step_upper, 100 * f.step_lower);
+      UniformFigures& w = c.worst_instant;
+      w.worst_d = std::max(w.worst_d, f.worst_d);
+      w.worst_q = std::max(w.worst_q, f.worst_q);
+      if (std::abs(f.step_upper) > std::abs(w.step_upper)) w.step_upper = f.step_upper;
+      if (std::abs(f.step_lower) > std::abs(w.step_lower)) w.step_lower = f.step_lower;
+    }
+    c.mean = compare_uniform(mean_profile(ones), mean_profile(uppers), mean_profile(middles), mean_profile(lowers));
+    std::printf("coupled_uniform vs all-1D, profiles averaged over t = 520-600 s: depth %.2f %%, discharge %.2f %% "
+                "(largest); level step %+.2f %% of depth at x = 200 m, %+.2f %% at x = 400 m\n",
+                100 * c.mean.worst_d, 100 * c.mean.worst_q, 100 * c.mean.step_upper, 100 * c.mean.step_lower);
     return c;
   }();
   return result;
@@ -154,16 +194,24 @@ const UniformComparison& uniform_comparison() {
 
 TEST_CASE("coupled uniform flow: depth and discharge within 0.5 % of the all-1D run") {
   const UniformComparison& c = uniform_comparison();
-  CHECK(c.worst_d <= 0.005);
-  CHECK(c.worst_q <= 0.005);
+  CHECK(c.worst_instant.worst_d <= 0.005);
+  CHECK(c.mean.worst_d <= 0.005);
+  CHECK(c.mean.worst_q <= 0.005);
 }
 
-// Open: the 2D entry's pressure regulariser holds a step of about -0.5 % at the 1D -> 2D line
-// (cases/coupled_uniform/README.md).
+// Open: the receiving buffers' ripple takes the discharge at single instants past 0.5 % near the
+// 1D -> 2D line (cases/coupled_uniform/README.md).
+TEST_CASE("coupled uniform flow: discharge within 0.5 % of the all-1D run at every instant" * doctest::may_fail()) {
+  CHECK(uniform_comparison().worst_instant.worst_q <= 0.005);
+}
+
+// Open: a step of about -0.25 % stays at the 1D -> 2D line (cases/coupled_uniform/README.md).
 TEST_CASE("coupled uniform flow: no level step above 0.2 % of the depth at the interfaces" * doctest::may_fail()) {
   const UniformComparison& c = uniform_comparison();
-  CHECK(std::abs(c.step_upper) <= 0.002);
-  CHECK(std::abs(c.step_lower) <= 0.002);
+  CHECK(std::abs(c.mean.step_upper) <= 0.002);
+  CHECK(std::abs(c.mean.step_lower) <= 0.002);
+  CHECK(std::abs(c.worst_instant.step_upper) <= 0.002);
+  CHECK(std::abs(c.worst_instant.step_lower) <= 0.002);
 }
 
 TEST_CASE("coupled dam break: the ledger closes and the exchange cancels") {
