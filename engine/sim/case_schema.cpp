@@ -78,7 +78,13 @@ TableSpec build_schema() {
                "2D: cap on h as a multiple of the largest initial h (the 2D grid's cells follow the cap, so "
                "one shallow particle must not coarsen them much; thinner particles split)",
                4.0)
-          .at_least(1)};
+          .at_least(1),
+      real_key("regulariser_anisotropy_2d", "1",
+               "2D: how anisotropic a neighbourhood's moments may be (eigenvalue spread over their mean) and "
+               "still be corrected in full by the pressure regulariser's tensor renormalisation; 0 gives the "
+               "scalar renormalisation",
+               0.05)
+          .range(0, 1)};
 
   TableSpec neighbour{.name = "neighbour", .description = "neighbour search and Morton re-sorting"};
   neighbour.keys = {integer_key("sort_every", "steps", "re-sort at least this often", 100).at_least(1),

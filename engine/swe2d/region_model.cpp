@@ -48,9 +48,9 @@ FieldRegistry make_registry() {
   hot("phi", "1", "weight of the pressure regulariser (0 at rest and at shores)");
   hot("zb", "m", "bed elevation", 0, true);
   hot("inv_lbar", "1", "inverse scalar gradient renormalisation, pair-mean kernel", 1);
-  hot("Lxx", "1", "the regulariser's tensor renormalisation (inverse pair-mean moment matrix), xx", 1);
-  hot("Lxy", "1", "the regulariser's tensor renormalisation, xy", 0);
-  hot("Lyy", "1", "the regulariser's tensor renormalisation, yy", 1);
+  hot("Axx", "1", "pair-mean kernel moment matrix, bounded, xx (the pressure's renormalisation: its pair mean's inverse)", 1);
+  hot("Axy", "1", "pair-mean kernel moment matrix, bounded, xy", 0);
+  hot("Ayy", "1", "pair-mean kernel moment matrix, bounded, yy", 1);
   hot("gx", "1", "water-surface slope d(level)/dx (renormalised)");
   hot("gy", "1", "water-surface slope d(level)/dy (renormalised)");
   hot("one_sided", "1", "how one-sided the neighbourhood is: 0 inside the water, 1 at an edge");
@@ -86,6 +86,7 @@ FieldRegistry make_registry() {
 template <class T>
 struct ParticleI {
   T x, y, u, v, d, h, inv_h, c, level, zb, P, phi, inv_lbar, gx, gy, one_sided, shore, region;
+  T Axx = T(0), Axy = T(0), Ayy = T(0);  ///< rates pass only
 };
 
 template <class T>
@@ -156,7 +157,6 @@ template <class T>
 struct RateSums {
   T diffusion = T(0), ax = T(0), ay = T(0), visc_x = T(0), visc_y = T(0);
   T diffusion_linear = T(0);  ///< the part of the diffusion a planar surface explains, not yet taken out
-  T regulariser_x = T(0), regulariser_y = T(0);  ///< the regulariser's sum, i's half of L_ij still to apply
   T shore_zone = T(0);        ///< largest shore weight among the neighbours
 };
 
@@ -167,8 +167,8 @@ struct RateConstants {
 template <class T, class Mask>
 inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& xj, const T& yj, const T& Vj, const T& uj,
                       const T& vj, const T& dj, const T& hj, const T& cj, const T& levelj, const T& zbj,
-                      const T& inv_lbarj, const T& gxj, const T& gyj, const T& one_sidedj, const T& shorej,
-                      const T& regionj, const T& Lxxj, const T& Lxyj, const T& Lyyj, const RateConstants& k, const Mask& lanes) {
+                      const T& Axxj, const T& Axyj, const T& Ayyj, const T& gxj, const T& gyj, const T& one_sidedj,
+                      const T& shorej, const T& regionj, const RateConstants& k, const Mask& lanes) {
   const T rx = i.x - xj, ry = i.y - yj;
   const T r2 = rx * rx + ry * ry;
   const T r = xsimd::sqrt(r2);
@@ -204,16 +204,17 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& xj, cons
   const T blend = xsimd::min(xsimd::max(-approach / (T(1e-3) * c_ij * h_ij + T(1e-300)), T(0)), T(1));
   const T level_weight = i.d + blend * (d_ij - i.d);
   // At a shore (weight shore_i) the level term is replaced by -g (grad level)_i (pass_rates).
-  const T inv_lbar_ij = T(2) / (T(1) / i.inv_lbar + T(1) / inv_lbarj);
-  const T level_term = (T(1) - i.shore) * T(k.g) * level_weight * level_difference * VF / i.d * inv_lbar_ij;
-  // The regulariser with the pair mean of the tensor renormalisation L (pass_kernel_moments):
-  // its stress is then 2 psi P in every direction, whatever the particles' arrangement. Of
-  // L_ij = (L_i + L_j) / 2, j's half acts here and i's on the summed pair vectors (pass_rates).
-  const T regulariser = T(0.5) * T(2) * i.phi * i.P * VF / i.d;
-  acc.ax -= level_term * rx + regulariser * (Lxxj * rx + Lxyj * ry);
-  acc.ay -= level_term * ry + regulariser * (Lxyj * rx + Lyyj * ry);
-  acc.regulariser_x += regulariser * rx;
-  acc.regulariser_y += regulariser * ry;
+  // The renormalisation L_ij: the inverse of the pair mean of both particles' bounded moment
+  // matrices A (pass_kernel_moments). The regulariser takes L_ij itself, so that its stress is
+  // 2 psi P in every direction whatever the particles' arrangement; the level term its scalar
+  // part tr(L_ij) / 2. With isotropic A (regulariser_anisotropy = 0) both are 1 / lbar_ij.
+  const T Mxx = T(0.5) * (i.Axx + Axxj), Mxy = T(0.5) * (i.Axy + Axyj), Myy = T(0.5) * (i.Ayy + Ayyj);
+  const T inv_det = T(1) / (Mxx * Myy - Mxy * Mxy);
+  const T Lxx = Myy * inv_det, Lxy = -Mxy * inv_det, Lyy = Mxx * inv_det;
+  const T level_term = (T(1) - i.shore) * T(k.g) * level_weight * level_difference * VF / i.d * T(0.5) * (Lxx + Lyy);
+  const T regulariser = T(2) * i.phi * i.P * VF / i.d;
+  acc.ax -= level_term * rx + regulariser * (Lxx * rx + Lxy * ry);
+  acc.ay -= level_term * ry + regulariser * (Lxy * rx + Lyy * ry);
 
   // Monaghan viscosity for approaching pairs, conservative with m_j = V_j d_j and the mean depth.
   const T mu = h_ij * approach / (r2 + T(0.01) * h_ij * h_ij);
@@ -241,9 +242,9 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   f_.phi = reg.require("phi");
   f_.zb = reg.require("zb");
   f_.inv_lbar = reg.require("inv_lbar");
-  f_.Lxx = reg.require("Lxx");
-  f_.Lxy = reg.require("Lxy");
-  f_.Lyy = reg.require("Lyy");
+  f_.Axx = reg.require("Axx");
+  f_.Axy = reg.require("Axy");
+  f_.Ayy = reg.require("Ayy");
   f_.gx = reg.require("gx");
   f_.gy = reg.require("gy");
   f_.one_sided = reg.require("one_sided");
@@ -359,8 +360,9 @@ std::size_t RegionModel::region_index(const std::string& name) const {
 void RegionModel::set_lattice_moments(std::size_t i) {
   // A particle without moments of its own yet (a dummy, a buffer; fluid until its first pass):
   // those of a full lattice support (sph/lattice_renormalisation.hpp).
-  store_.data(f_.inv_lbar)[i] = store_.data(f_.Lxx)[i] = store_.data(f_.Lyy)[i] = lattice_inv_lbar_;
-  store_.data(f_.Lxy)[i] = 0;
+  store_.data(f_.inv_lbar)[i] = lattice_inv_lbar_;
+  store_.data(f_.Axx)[i] = store_.data(f_.Ayy)[i] = 1 / lattice_inv_lbar_;
+  store_.data(f_.Axy)[i] = 0;
   store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
 }
 
@@ -678,8 +680,8 @@ void RegionModel::refresh_mirror_ghosts(bool derived) {
       store_.data(f_.gx)[g] = gxg;
       store_.data(f_.gy)[g] = gyg;
       for (FieldId f : {f_.inv_lbar, f_.one_sided, f_.shore, f_.phi}) store_.data(f)[g] = store_.data(f)[p];
-      // The tensor renormalisation mirrored as R L R (a point image: R = -I leaves it).
-      real lxx = store_.data(f_.Lxx)[p], lxy = store_.data(f_.Lxy)[p], lyy = store_.data(f_.Lyy)[p];
+      // The moment matrix mirrored as R A R (a point image: R = -I leaves it).
+      real lxx = store_.data(f_.Axx)[p], lxy = store_.data(f_.Axy)[p], lyy = store_.data(f_.Ayy)[p];
       if (image[g] != 1) {
         const real a = nx[g], b = ny[g];  // R = I - 2 n n^T
         const real rxx = 1 - 2 * a * a, rxy = -2 * a * b, ryy = 1 - 2 * b * b;
@@ -689,9 +691,9 @@ void RegionModel::refresh_mirror_ghosts(bool derived) {
         lxy = txx * rxy + txy * ryy;
         lyy = tyx * rxy + tyy * ryy;
       }
-      store_.data(f_.Lxx)[g] = lxx;
-      store_.data(f_.Lxy)[g] = lxy;
-      store_.data(f_.Lyy)[g] = lyy;
+      store_.data(f_.Axx)[g] = lxx;
+      store_.data(f_.Axy)[g] = lxy;
+      store_.data(f_.Ayy)[g] = lyy;
     }
   }
 }
@@ -868,7 +870,7 @@ void RegionModel::pass_kernel_moments() {
   real *inv_lbar = store_.data(f_.inv_lbar), *div = store_.data(f_.div), *gx = store_.data(f_.gx),
        *gy = store_.data(f_.gy), *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore),
        *phi = store_.data(f_.phi);
-  real *Lxx = store_.data(f_.Lxx), *Lxy = store_.data(f_.Lxy), *Lyy = store_.data(f_.Lyy);
+  real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     if (kind[i] != fluid_kind) return;
     ParticleI<T> pi{};
@@ -927,27 +929,15 @@ void RegionModel::pass_kernel_moments() {
     // The pressure's scalar renormalisation is bounded tighter (as in 1D): at an edge a large
     // pair factor would over-weight the few neighbours present.
     // The pair-mean moments A = -sum V_j F_ij(h_ij) r (x) r: a full lattice support has A = lbar I.
-    // The scalar 1 / lbar (level term) from half the trace, and the regulariser's tensor L from A
-    // itself; both bounded tighter than M (as in 1D): at an edge a large pair factor would
-    // over-weight the few neighbours present.
+    // Bounded tighter than M (as in 1D): at an edge a large pair factor would over-weight the few
+    // neighbours present. The scalar 1 / lbar (walls) from half the trace; the matrix kept for the
+    // rates pass with its eigenvalues lbar +- spread, the spread bounded by the trusted anisotropy
+    // (Solver2DConfig::regulariser_anisotropy) and each eigenvalue as the scalar:
+    // A_b = l2 I + (l1 - l2) (A - lambda2 I) / (lambda1 - lambda2), the spectral projector of A
+    // (stable as the spread closes: l1 - l2 shrinks with it).
     const real axx = horizontal_sum(acc.axx), axy = horizontal_sum(acc.axy), ayy = horizontal_sum(acc.ayy);
     const real lbar = 0.5 * (axx + ayy);
     inv_lbar[i] = 1 / std::clamp(lbar, real(0.8), real(1.25));
-    {
-      // L = A^-1 with A's eigenvalues lbar +- spread, the spread bounded by the trusted
-      // anisotropy (Solver2DConfig::regulariser_anisotropy) and each eigenvalue as the scalar:
-      // L = g2 I + (g1 - g2) (A - lambda2 I) / (lambda1 - lambda2), g = 1 / the bounded
-      // eigenvalue (the spectral projector of A, stable as the spread closes).
-      const real spread = std::sqrt(0.25 * (axx - ayy) * (axx - ayy) + axy * axy);
-      const real trusted = std::min(spread, 0.5 * config_.regulariser_anisotropy * lbar);
-      const real g1 = 1 / std::clamp(lbar + trusted, real(0.8), real(1.25));
-      const real g2 = 1 / std::clamp(lbar - trusted, real(0.8), real(1.25));
-      const real t = spread > 1e-12 ? (g1 - g2) / (2 * spread) : real(0), lambda2 = lbar - spread;
-      Lxx[i] = g2 + t * (axx - lambda2);
-      Lxy[i] = t * axy;
-      Lyy[i] = g2 + t * (ayy - lambda2);
-    }
-
     // Rest switch and edges, as in the 1D model (swe1d/reach_model.cpp).
     const real d_i = std::max(d[i], real(1e-12));
     const real speed = planar_length(u[i], v[i]);
@@ -958,6 +948,19 @@ void RegionModel::pass_kernel_moments() {
     const real edge_side = std::clamp((edge - real(0.05)) / real(0.3), real(0), real(1));
     one_sided[i] = std::max(std::clamp((real(0.9) - shepard) / real(0.3), real(0), real(1)),
                             shepard < real(0.97) ? edge_side : real(0));
+    {
+      const real spread = std::sqrt(0.25 * (axx - ayy) * (axx - ayy) + axy * axy);
+      // Only a full support's anisotropy is the arrangement's: at an edge of the water it is the
+      // missing half, which the edge measures handle (one_sided, shore).
+      const real trusted = std::min(spread, 0.5 * config_.regulariser_anisotropy * lbar) * (1 - one_sided[i]);
+      const real l1 = std::clamp(lbar + trusted, real(0.8), real(1.25));
+      const real l2 = std::clamp(lbar - trusted, real(0.8), real(1.25));
+      const real t = spread > 1e-12 ? (l1 - l2) / (2 * spread) : real(0), lambda2 = lbar - spread;
+      Axx[i] = l2 + t * (axx - lambda2);
+      Axy[i] = t * axy;
+      Ayy[i] = l2 + t * (ayy - lambda2);
+    }
+
     real regulariser = 1;
     if (config_.hybrid_pressure && edge_side > 0) {
       // A kernel support beyond the edge. If the bed there rises above the level the edge is a
@@ -1001,27 +1004,27 @@ void RegionModel::pass_rates() {
   const real *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore);
   const real* div = store_.data(f_.div);
   real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
-  const real *Lxx = store_.data(f_.Lxx), *Lxy = store_.data(f_.Lxy), *Lyy = store_.data(f_.Lyy);
+  const real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
   const RateConstants k{config_.gravity, config_.alpha, config_.beta};
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     if (kind[i] != fluid_kind) return;
     const ParticleI<T> pi{T(x[i]),     T(y[i]),     T(u[i]),  T(v[i]),        T(d[i]),  T(h[i]),
                           T(1 / h[i]), T(c[i]),     T(level[i]), T(zb[i]),    T(P[i]),  T(phi[i]),
-                          T(inv_lbar[i]), T(gx[i]), T(gy[i]), T(one_sided[i]), T(shore[i]), T(region[i])};
+                          T(inv_lbar[i]), T(gx[i]), T(gy[i]), T(one_sided[i]), T(shore[i]), T(region[i]),
+                          T(Axx[i]), T(Axy[i]), T(Ayy[i])};
     RateSums<T> acc;
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
       rate_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j), load_at<T>(v, j),
                 load_at<T>(d, j), load_at<T>(h, j), load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j),
-                load_at<T>(inv_lbar, j), load_at<T>(gx, j), load_at<T>(gy, j), load_at<T>(one_sided, j),
-                load_at<T>(shore, j), load_at<T>(region, j), load_at<T>(Lxx, j), load_at<T>(Lxy, j), load_at<T>(Lyy, j), k, lanes);
+                load_at<T>(Axx, j), load_at<T>(Axy, j), load_at<T>(Ayy, j), load_at<T>(gx, j), load_at<T>(gy, j),
+                load_at<T>(one_sided, j), load_at<T>(shore, j), load_at<T>(region, j), k, lanes);
     });
     // At a shore the regulariser is off and the level term is -g times i's renormalised surface
     // slope (full matrix), exact for a planar surface even one-sided (Bonet & Lok 1999), so the
     // edge moves with the water body. Elsewhere the pair form, antisymmetric between pairs.
     const real s = shore[i], g = k.g;
-    const real rx = horizontal_sum(acc.regulariser_x), ry = horizontal_sum(acc.regulariser_y);
-    dudt[i] = horizontal_sum(acc.ax) - (Lxx[i] * rx + Lxy[i] * ry) + horizontal_sum(acc.visc_x) - s * g * gx[i];
-    dvdt[i] = horizontal_sum(acc.ay) - (Lxy[i] * rx + Lyy[i] * ry) + horizontal_sum(acc.visc_y) - s * g * gy[i];
+    dudt[i] = horizontal_sum(acc.ax) + horizontal_sum(acc.visc_x) - s * g * gx[i];
+    dvdt[i] = horizontal_sum(acc.ay) + horizontal_sum(acc.visc_y) - s * g * gy[i];
     const real zone = std::max(s, horizontal_max(acc.shore_zone));
     dddt[i] = -d[i] * div[i] + horizontal_sum(acc.diffusion) - zone * horizontal_sum(acc.diffusion_linear);
     // Near a shore on a sloping bed the diffusion's planar-surface corrections need not vanish

@@ -32,14 +32,16 @@
 //     term takes the full matrix renormalisation instead (exact for a planar surface). Moving
 //     water left alone on a sloping bed (Shepard sum near its own 1/3) takes the bed's slope
 //     (central difference of the bed) the same way, so it slides back instead of coasting.
-//     The regulariser's L_ij is the pair mean of the inverse pair-mean moment matrix
-//     A = -sum V_j F_ij r (x) r, not the scalar 1 / lbar (half its trace): with the scalar, the
-//     regulariser's stress follows the particles' arrangement, and water entering as the
-//     buffers' rows and becoming disordered lost 0.45 % of its depth as head in the first 15 m
-//     (the along-flow moment rises 1.7 % over the transverse one; cases/coupled_uniform/README.md).
-//     A's eigenvalue spread is corrected up to Solver2DConfig::regulariser_anisotropy only: a
-//     strongly anisotropic support (a shocked family, spacing 0.25 m along x 1 m across) is
-//     under-resolved across, and its full inverse disturbs the dam break across the width.
+//     L_ij is the inverse of the pair mean of both particles' bounded moment matrices
+//     A = -sum V_j F_ij r (x) r (pair-mean kernel), and 1 / lbar_ij its scalar part tr(L_ij) / 2.
+//     With a scalar A (half its trace, as before) the regulariser's stress follows the particles'
+//     arrangement: water entering as the buffers' rows and becoming disordered lost 0.45 % of its
+//     depth as head in the first 15 m (the along-flow moment rises 1.7 % over the transverse one;
+//     cases/coupled_uniform/README.md). A's eigenvalue spread is kept up to
+//     Solver2DConfig::regulariser_anisotropy only, and not at an edge of the water (one_sided),
+//     where it is the missing half of the support: a strongly anisotropic support (a shocked
+//     family, spacing 0.25 m along by 1 m across) is under-resolved across, and its full inverse
+//     disturbs the dam break across the width. At 0 the form is the scalar one.
 //   * Monaghan (1992) viscosity, conservative with m_j and the mean depth, approaching pairs.
 //   * Manning friction semi-implicitly in the velocity update.
 //   * time stepping as the 1D model (sim/model.hpp): half-step predictor, rates at n+1/2,
@@ -153,8 +155,9 @@ struct Solver2DConfig : sim::SchemeConfig {
   real h_cap_factor = 4.0;  ///< h <= h_cap_factor x largest initial h (cells follow the cap)
   bool simd = true;         ///< pair passes over SIMD batches (false: the same pair bodies, one candidate at a time)
   /// How anisotropic a neighbourhood's pair-mean moments may be (eigenvalue spread over their
-  /// mean) and still be corrected in full by the regulariser's tensor renormalisation; beyond
-  /// it the spread is corrected only this far. 0: the scalar renormalisation.
+  /// mean) and still be corrected in full by the pressure's tensor renormalisation; beyond it
+  /// the spread is corrected only this far (physics.regulariser_anisotropy_2d). 0: the scalar
+  /// renormalisation.
   real regulariser_anisotropy = 0.05;
 };
 
@@ -198,7 +201,7 @@ class RegionModel final : public sim::Model {
   std::size_t count_pairs() const;
 
   struct Fields {
-    FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, inv_lbar, Lxx, Lxy, Lyy, gx, gy, one_sided, shore, kind, region;  // hot
+    FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, inv_lbar, Axx, Axy, Ayy, gx, gy, one_sided, shore, kind, region;  // hot
     FieldId m, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, speed;  // cold
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
     FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
