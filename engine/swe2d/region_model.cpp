@@ -681,19 +681,19 @@ void RegionModel::refresh_mirror_ghosts(bool derived) {
       store_.data(f_.gy)[g] = gyg;
       for (FieldId f : {f_.inv_lbar, f_.one_sided, f_.shore, f_.phi}) store_.data(f)[g] = store_.data(f)[p];
       // The moment matrix mirrored as R A R (a point image: R = -I leaves it).
-      real lxx = store_.data(f_.Axx)[p], lxy = store_.data(f_.Axy)[p], lyy = store_.data(f_.Ayy)[p];
+      real axx = store_.data(f_.Axx)[p], axy = store_.data(f_.Axy)[p], ayy = store_.data(f_.Ayy)[p];
       if (image[g] != 1) {
         const real a = nx[g], b = ny[g];  // R = I - 2 n n^T
         const real rxx = 1 - 2 * a * a, rxy = -2 * a * b, ryy = 1 - 2 * b * b;
-        const real txx = rxx * lxx + rxy * lxy, txy = rxx * lxy + rxy * lyy;  // R L
-        const real tyx = rxy * lxx + ryy * lxy, tyy = rxy * lxy + ryy * lyy;
-        lxx = txx * rxx + txy * rxy;
-        lxy = txx * rxy + txy * ryy;
-        lyy = tyx * rxy + tyy * ryy;
+        const real txx = rxx * axx + rxy * axy, txy = rxx * axy + rxy * ayy;  // R A
+        const real tyx = rxy * axx + ryy * axy, tyy = rxy * axy + ryy * ayy;
+        axx = txx * rxx + txy * rxy;
+        axy = txx * rxy + txy * ryy;
+        ayy = tyx * rxy + tyy * ryy;
       }
-      store_.data(f_.Axx)[g] = lxx;
-      store_.data(f_.Axy)[g] = lxy;
-      store_.data(f_.Ayy)[g] = lyy;
+      store_.data(f_.Axx)[g] = axx;
+      store_.data(f_.Axy)[g] = axy;
+      store_.data(f_.Ayy)[g] = ayy;
     }
   }
 }
@@ -926,8 +926,6 @@ void RegionModel::pass_kernel_moments() {
         gy[i] += alone * (by - gy[i]);
       }
     }
-    // The pressure's scalar renormalisation is bounded tighter (as in 1D): at an edge a large
-    // pair factor would over-weight the few neighbours present.
     // The pair-mean moments A = -sum V_j F_ij(h_ij) r (x) r: a full lattice support has A = lbar I.
     // Bounded tighter than M (as in 1D): at an edge a large pair factor would over-weight the few
     // neighbours present. The scalar 1 / lbar (walls) from half the trace; the matrix kept for the
