@@ -47,7 +47,6 @@ FieldRegistry make_registry() {
   hot("P", "m^3/s^2", "g d^2 / 2: hydrostatic thrust over water density");
   hot("phi", "1", "weight of the pressure regulariser (0 at rest and at shores)");
   hot("zb", "m", "bed elevation", 0, true);
-  hot("inv_lbar", "1", "inverse scalar gradient renormalisation, pair-mean kernel", 1);
   hot("Axx", "1", "pair-mean kernel moment matrix, bounded, xx (the pressure's renormalisation: its pair mean's inverse)", 1);
   hot("Axy", "1", "pair-mean kernel moment matrix, bounded, xy", 0);
   hot("Ayy", "1", "pair-mean kernel moment matrix, bounded, yy", 1);
@@ -58,6 +57,7 @@ FieldRegistry make_registry() {
   hot("kind", "1", "0 fluid, 1 dummy wall particle, 2 mirror ghost, 3 buffer particle of an open boundary", 1, true);
   hot("region", "1", "index of the region (order of [[region]] in the case file)", -1, true);
   cold("m", "m^3", "water volume carried by the particle (constant; dummy: spacing^2 d)", 0, true);
+  cold("inv_lbar", "1", "inverse scalar gradient renormalisation, pair-mean kernel (walls; the pair passes take A)", 1);
   cold("Mxx", "1", "inverse renormalisation matrix, xx", 1);
   cold("Mxy", "1", "inverse renormalisation matrix, xy", 0);
   cold("Myy", "1", "inverse renormalisation matrix, yy", 1);
@@ -85,7 +85,7 @@ FieldRegistry make_registry() {
 
 template <class T>
 struct ParticleI {
-  T x, y, u, v, d, h, inv_h, c, level, zb, P, phi, inv_lbar, gx, gy, one_sided, shore, region;
+  T x, y, u, v, d, h, inv_h, c, level, zb, P, phi, gx, gy, one_sided, shore, region;
   T Axx = T(0), Axy = T(0), Ayy = T(0);  ///< rates pass only
 };
 
@@ -680,20 +680,16 @@ void RegionModel::refresh_mirror_ghosts(bool derived) {
       store_.data(f_.gx)[g] = gxg;
       store_.data(f_.gy)[g] = gyg;
       for (FieldId f : {f_.inv_lbar, f_.one_sided, f_.shore, f_.phi}) store_.data(f)[g] = store_.data(f)[p];
-      // The moment matrix mirrored as R A R (a point image: R = -I leaves it).
-      real axx = store_.data(f_.Axx)[p], axy = store_.data(f_.Axy)[p], ayy = store_.data(f_.Ayy)[p];
-      if (image[g] != 1) {
-        const real a = nx[g], b = ny[g];  // R = I - 2 n n^T
-        const real rxx = 1 - 2 * a * a, rxy = -2 * a * b, ryy = 1 - 2 * b * b;
-        const real txx = rxx * axx + rxy * axy, txy = rxx * axy + rxy * ayy;  // R A
-        const real tyx = rxy * axx + ryy * axy, tyy = rxy * axy + ryy * ayy;
-        axx = txx * rxx + txy * rxy;
-        axy = txx * rxy + txy * ryy;
-        ayy = tyx * rxy + tyy * ryy;
-      }
-      store_.data(f_.Axx)[g] = axx;
-      store_.data(f_.Axy)[g] = axy;
-      store_.data(f_.Ayy)[g] = ayy;
+      // The moment matrix mirrored as R A R: R applied to A's columns, then to the rows of R A.
+      real c1x = store_.data(f_.Axx)[p], c1y = store_.data(f_.Axy)[p];
+      real c2x = store_.data(f_.Axy)[p], c2y = store_.data(f_.Ayy)[p];
+      mirror_vector(g, c1x, c1y);
+      mirror_vector(g, c2x, c2y);
+      mirror_vector(g, c1x, c2x);  // row 1 of R A: (c1x, c2x)
+      mirror_vector(g, c1y, c2y);  // row 2
+      store_.data(f_.Axx)[g] = c1x;
+      store_.data(f_.Axy)[g] = c2x;
+      store_.data(f_.Ayy)[g] = c2y;
     }
   }
 }
@@ -998,7 +994,7 @@ void RegionModel::pass_rates() {
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   const real *kind = store_.data(f_.kind), *region = store_.data(f_.region), *c = store_.data(f_.c);
   const real *zb = store_.data(f_.zb), *P = store_.data(f_.P), *phi = store_.data(f_.phi);
-  const real *inv_lbar = store_.data(f_.inv_lbar), *gx = store_.data(f_.gx), *gy = store_.data(f_.gy);
+  const real *gx = store_.data(f_.gx), *gy = store_.data(f_.gy);
   const real *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore);
   const real* div = store_.data(f_.div);
   real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
@@ -1008,7 +1004,7 @@ void RegionModel::pass_rates() {
     if (kind[i] != fluid_kind) return;
     const ParticleI<T> pi{T(x[i]),     T(y[i]),     T(u[i]),  T(v[i]),        T(d[i]),  T(h[i]),
                           T(1 / h[i]), T(c[i]),     T(level[i]), T(zb[i]),    T(P[i]),  T(phi[i]),
-                          T(inv_lbar[i]), T(gx[i]), T(gy[i]), T(one_sided[i]), T(shore[i]), T(region[i]),
+                          T(gx[i]),    T(gy[i]),    T(one_sided[i]), T(shore[i]), T(region[i]),
                           T(Axx[i]), T(Axy[i]), T(Ayy[i])};
     RateSums<T> acc;
     for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {

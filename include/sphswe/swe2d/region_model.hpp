@@ -201,8 +201,8 @@ class RegionModel final : public sim::Model {
   std::size_t count_pairs() const;
 
   struct Fields {
-    FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, inv_lbar, Axx, Axy, Ayy, gx, gy, one_sided, shore, kind, region;  // hot
-    FieldId m, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, speed;  // cold
+    FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, Axx, Axy, Ayy, gx, gy, one_sided, shore, kind, region;  // hot
+    FieldId m, inv_lbar, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, speed;  // cold
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
     FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
   };
