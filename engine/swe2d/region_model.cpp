@@ -1588,10 +1588,24 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
         wet_columns > 0 ? boundary::State{own_depth / wet_columns, own_velocity / wet_columns} : boundary::State{}, bed,
         g);
     const couple::HandOverCorrection& c = seg.port.hand_over;
+    // A giving side (its water flows out into the reach) takes from the reach only what a reach
+    // knows, the level and the section's mean velocity; how the velocity is spread across the
+    // line stays its own water's (each column's departure from the mean and its tangential
+    // velocity, one smoothing length inside), as at a subcritical outflow. The reach's one
+    // velocity on every column made the line straighten a skewed outflow: the coupled junction
+    // lost 6-9 mm less head than the 2D run (cases/junction90/README.md). A receiving side
+    // enters with the reach's one velocity, as a reach's water would.
+    const real line_velocity = p.outward_velocity + c.outward_velocity;
+    const bool giving = !(-p.outward_velocity > 0);
+    const real own_mean = wet_columns > 0 ? own_velocity / wet_columns : 0;
     for (std::size_t k = 0; k < seg.columns; ++k) {
       seg.depth[k] = p.area > 0 ? std::max(p.level + c.level - seg.column_bed[k], real(0)) : 0;
-      seg.normal_velocity[k] = p.outward_velocity + c.outward_velocity;
+      seg.normal_velocity[k] = line_velocity;
       seg.tangential_velocity[k] = 0;
+      if (giving && wet[k]) {
+        seg.normal_velocity[k] += interior[k].normal_velocity - own_mean;
+        seg.tangential_velocity[k] = tangential[k];
+      }
     }
   } else if (kind == K::discharge) {
     // A column whose sample is dry beside wet ones (a wall off the lattice lines leaves a strip
@@ -1793,8 +1807,9 @@ void RegionModel::update_open_boundaries(real time) {
           // buffer at S = 1e-3) that pushed the water into the region.
           const couple::HandOverCorrection& c = seg.port.hand_over;
           if (p.area > 0) depth[i] = std::max(p.level + c.level - setup.bed->elevation(x[i], y[i]), real(1e-3) * d);
-          u[i] = (p.outward_velocity + c.outward_velocity) * seg.outward[0];
-          v[i] = (p.outward_velocity + c.outward_velocity) * seg.outward[1];
+          const real deviation = un - (seg.port.at(0).outward_velocity + c.outward_velocity);  // a giving column's own
+          u[i] = (p.outward_velocity + c.outward_velocity + deviation) * seg.outward[0] + ut * seg.tangent[0];
+          v[i] = (p.outward_velocity + c.outward_velocity + deviation) * seg.outward[1] + ut * seg.tangent[1];
           if (receiving) store_.data(f_.m)[i] = volume;
           store_.data(f_.V)[i] = store_.data(f_.m)[i] / depth[i];
           store_.data(f_.h)[i] = std::min(config_.h_factor * std::sqrt(store_.data(f_.V)[i]), h_cap_);
