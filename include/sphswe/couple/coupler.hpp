@@ -9,7 +9,8 @@
 //     chainages inside the reach; the 2D depth and discharge integrated across the edge at
 //     distances inside the region) and hands them over, so each buffer carries the other
 //     model's area, level and velocity where it sits (discharge passes downstream and level
-//     upstream, in whichever direction the water flows);
+//     upstream, in whichever direction the water flows; a 2D side that gives keeps its own
+//     spread of velocity across the edge and takes the mean and the level only);
 //   * passes the volume each side gave (water that crossed its line) to the other side, whose
 //     buffer lets exactly that volume in. Exchange is counted once on each side and cancels.
 // It runs after both models' end-of-step rates and before the next neighbour update, and
