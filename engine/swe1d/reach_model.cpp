@@ -14,6 +14,7 @@
 
 #include "sphswe/core/error.hpp"
 #include "sphswe/neighbour/traversal.hpp"
+#include "sphswe/sph/lattice_renormalisation.hpp"
 #include "sphswe/sph/wendland_kernel.hpp"
 
 namespace sphswe::swe1d {
@@ -504,6 +505,7 @@ void ReachModel::pass_kernel_moments() {
   const real* c = store_.data(f_.c);
   const real* level = store_.data(f_.level);
   const real g = config_.gravity;
+  const real lattice_inv_lbar = 1 / lattice_lbar<1>(config_.h_factor);
   std::vector<MomentSums<real>>& ghost = scratch_->ghost_moments;  // reused: no allocation per pass
   ghost.assign(store_.size(), MomentSums<real>{});
   // Mirror ghosts at walls (scalar: only a few particles).
@@ -563,10 +565,22 @@ void ReachModel::pass_kernel_moments() {
       regulariser = (1 - edge_side) + edge_side * open;
     }
     store_.data(f_.shore)[i] = 1 - regulariser;
+    real buffer_inv_lbar = inv_lbar;
     if (store_.data(f_.role)[i] != 0) {  // a buffer's far side is no edge of the water
       store_.data(f_.one_sided)[i] = 0;
       store_.data(f_.shore)[i] = 0;
       regulariser = 1;
+      // A giving interface's lane is re-laid every step as a regular row (relay_giving_lane), but
+      // its sums are cut at the strip's far end, which made its pair factor up to 1.25 / 0.963 of
+      // the lattice's and held the reach's last metres about 1 mm up (cases/coupled_uniform/
+      // README.md): it carries the row's own 1 / lbar. A receiving lane keeps its sums: with the
+      // lattice value there the junction's 2D -> 1D level step grew from -0.47 to -0.75 %.
+      const int e = open_end_of(i);
+      if (e >= 0 && open_ends_[static_cast<std::size_t>(e)].condition->is_interface()) {
+        const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
+        const real inward_speed = end.upstream ? end.velocity : -end.velocity;
+        if (!(inward_speed > 0)) buffer_inv_lbar = lattice_inv_lbar;
+      }
     }
     // Quadratic in the departure: a switch linear in u would turn the O(1) regulariser
     // imbalance at a shoreline into a force proportional to u, i.e. exponential growth of
@@ -577,7 +591,7 @@ void ReachModel::pass_kernel_moments() {
     const StationSeries& sections = reaches_[reach].reach->sections();
     const SectionBlend blend{static_cast<std::uint32_t>(store_.data(f_.blend_k)[i]), store_.data(f_.blend_t)[i]};
     store_.data(f_.inv_l)[i] = inv_l;
-    store_.data(f_.inv_lbar)[i] = inv_lbar;
+    store_.data(f_.inv_lbar)[i] = buffer_inv_lbar;
     store_.data(f_.div)[i] = div_u;
     store_.data(f_.grad_level)[i] = grad_level;
     store_.data(f_.phi)[i] = phi;
