@@ -6,9 +6,10 @@
 // no moments of their own (dummy walls, open-boundary and interface buffers) carry its inverse,
 // so that a fluid particle's pair factor 1 / lbar_ij is the same towards them as towards the
 // water (cases/channel_2d/README.md: with 1 instead, the pressure regulariser jolted every
-// particle entering from a buffer). The 2D model uses it; the 1D model's buffers keep their
-// own sums (giving them the lattice's value instead was tried: the coupled junction's levels
-// moved 1-2 % further from the 2D run's, cases/junction90/README.md).
+// particle entering from a buffer). The 2D model uses it; in the 1D model only a giving
+// interface's buffer does (a row re-laid every step; cases/coupled_uniform/README.md), the
+// other buffers keep their own sums (on all of them the coupled junction's stage outlet stood
+// 8 mm above the tailwater, and on a receiving interface its 2D -> 1D level step grew).
 #include <algorithm>
 #include <cmath>
 
