@@ -11,8 +11,9 @@
 //    reflected at each interface (10 m upstream of it, after the bore has passed, against the
 //    run without that interface) at most 2 % of the incident height;
 //  * the ledger of both closes to 1e-9 and the two sides' exchange cancels.
-// The accuracy checks are open items (cases/coupled_*/README.md): marked may_fail, they run and
-// print their figures.
+// Binding: the ledgers, the uniform flow's depth (every instant) and discharge (mean profile), and
+// its level steps. The open items (cases/coupled_*/README.md), the discharge at single instants
+// and the dam break, are marked may_fail: they run and print their figures.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -205,8 +206,9 @@ TEST_CASE("coupled uniform flow: discharge within 0.5 % of the all-1D run at eve
   CHECK(uniform_comparison().worst_instant.worst_q <= 0.005);
 }
 
-// Open: a step of about -0.25 % stays at the 1D -> 2D line (cases/coupled_uniform/README.md).
-TEST_CASE("coupled uniform flow: no level step above 0.2 % of the depth at the interfaces" * doctest::may_fail()) {
+// Binding since the 1D giving buffer carries the lattice's 1 / lbar (worst instant -0.16 %;
+// -0.29 % before, cases/coupled_uniform/README.md).
+TEST_CASE("coupled uniform flow: no level step above 0.2 % of the depth at the interfaces") {
   const UniformComparison& c = uniform_comparison();
   CHECK(std::abs(c.mean.step_upper) <= 0.002);
   CHECK(std::abs(c.mean.step_lower) <= 0.002);
