@@ -446,7 +446,14 @@ std::vector<Domain::WallParticle> Domain::wall_particles(real dx, int layers) co
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Candidate& c = candidates[kept[i]];
       const WallHit hit = nearest_wall(c.position);
-      particles[i] = {c.position, hit.point, hit.normal, hit.distance, hit.wall, c.layer};
+      particles[i] = {c.position, hit.point, hit.normal, hit.distance, hit.wall, c.layer, false};
+      int behind = 0;
+      for (std::size_t w = 0; w <= islands_.size() && behind < 2; ++w)
+        for (const Edge& e : (w == 0 ? outer_ : islands_[w - 1]).edges()) {
+          const detail::EdgeClosest closest = detail::closest_on_edge(e, c.position);
+          if (closest.end == -1 && closest.distance < layers * dx && ++behind == 2) break;
+        }
+      particles[i].shared = behind >= 2;
     }
   });
   return particles;

@@ -75,6 +75,7 @@ FieldRegistry make_registry() {
   cold("nx", "1", "dummy particles: wall normal x (into the water)");
   cold("ny", "1", "dummy particles: wall normal y (into the water)");
   cold("no_slip", "1", "dummy particles: 1 for a no-slip wall");
+  cold("corner", "1", "dummy particles: 1 behind two walls (a corner the water wraps around), held at rest");
   cold("speed", "m/s", "|U|", 0, true);
   cold("parent", "1", "mirror ghosts: index of the fluid particle imaged");
   cold("image", "1", "mirror ghosts: 0 reflection in a line (edges, arcs' tangents), 1 point symmetry (corners)");
@@ -280,6 +281,7 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   f_.nx = reg.require("nx");
   f_.ny = reg.require("ny");
   f_.no_slip = reg.require("no_slip");
+  f_.corner = reg.require("corner");
   f_.speed = reg.require("speed");
   f_.parent = reg.require("parent");
   f_.image = reg.require("image");
@@ -481,6 +483,7 @@ void RegionModel::place_particles(std::size_t r) {
     store_.data(f_.nx)[i] = w.normal[0];
     store_.data(f_.ny)[i] = w.normal[1];
     store_.data(f_.no_slip)[i] = w.wall < setup.walls.size() && setup.walls[w.wall].no_slip ? 1 : 0;
+    store_.data(f_.corner)[i] = w.shared ? 1 : 0;
     set_lattice_moments(i);
   }
   // Repellent particles: one line on every repellent wall, the midpoints of equal parts about
@@ -827,6 +830,7 @@ void RegionModel::pass_wall_state() {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *kind = store_.data(f_.kind), *region = store_.data(f_.region), *zb = store_.data(f_.zb);
   const real *nx = store_.data(f_.nx), *ny = store_.data(f_.ny), *no_slip = store_.data(f_.no_slip);
+  const real* corner = store_.data(f_.corner);
   real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   real *c = store_.data(f_.c), *P = store_.data(f_.P), *m = store_.data(f_.m);
   // Fluid state is read, dummy state written: two buffers would be cleaner, but no dummy
@@ -854,7 +858,14 @@ void RegionModel::pass_wall_state() {
       level[i] = horizontal_sum(acc.level) / w;
       d[i] = std::max(level[i] - zb[i], real(0));
       const real uf = horizontal_sum(acc.u) / w, vf = horizontal_sum(acc.v) / w;
-      if (no_slip[i] != 0) {
+      if (corner[i] != 0) {
+        // Behind two walls of different normals no single mirror fits both: mirrored for one
+        // wall, the neighbouring channel's tangential velocity pointed straight at the water
+        // beside the other wall (0.1-0.3 m/s at junction90's branch mouth, which piled that
+        // still water 20 mm high: cases/junction90/README.md). Such a dummy keeps the wall's
+        // own velocity, zero, as Adami et al.'s walls do in the continuity equation.
+        u[i] = v[i] = 0;
+      } else if (no_slip[i] != 0) {
         u[i] = -uf;
         v[i] = -vf;
       } else {

@@ -70,6 +70,10 @@ class Domain {
     real distance;
     std::size_t wall;
     std::size_t layer;
+    /// Behind two edges at once, each within the layers' depth and with its foot inside that
+    /// edge (the corner square of a corner concave as seen from the water, or a wall thinner
+    /// than the layers): the particle borders water on two walls of different normals.
+    bool shared = false;
   };
   std::vector<WallParticle> wall_particles(real dx, int layers) const;
   /// Mirror (ghost) images of a point of the water within `range` of the walls flagged in

@@ -61,7 +61,9 @@
 //     (geometry::Domain places them, exact on arcs, corners filled). Before each rates pass a
 //     dummy takes the Shepard-interpolated water level of the fluid around it (impermeability
 //     with a hydrostatic surface) and the mirrored fluid velocity (free slip mirrors the normal
-//     component, no slip reverses it all). Fluid sums see them as neighbours of area dx^2.
+//     component, no slip reverses it all); a dummy behind two walls at once (the corner square
+//     of a corner the water wraps around) fits neither mirror and stays at rest. Fluid sums see
+//     them as neighbours of area dx^2.
 //   * mirror (ghost) particles: every step each fluid particle within reach of the wall gets
 //     images by plane symmetry across straight edges, radial symmetry across arcs (Colagrossi &
 //     Landrini 2003) and point symmetry through convex corners (Ferrari et al. 2009), carrying
@@ -215,7 +217,7 @@ class RegionModel final : public sim::Model {
 
   struct Fields {
     FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, Axx, Axy, Ayy, gx, gy, one_sided, shore, kind, region, nud;  // hot
-    FieldId m, inv_lbar, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, speed;  // cold
+    FieldId m, inv_lbar, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, corner, speed;  // cold
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
     FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
   };
