@@ -241,6 +241,8 @@ TEST_CASE("wall particles: rectangle, 3 layers") {
   const real gap = band_gap(d, w, layers * dx, dx / 10);
   MESSAGE("rectangle: farthest point of the 3 dx band from a wall particle: " << gap / dx << " dx");
   CHECK(gap < 0.75 * dx);
+  // Its corners are convex as seen from the water: no particle lies behind two edges.
+  CHECK(std::none_of(w.begin(), w.end(), [](const auto& q) { return q.shared; }));
 
   // The same rectangle clockwise gives the same particles.
   const Domain cw(Outline({{0, 0}, {0, W}, {L, W}, {L, 0}}));
@@ -263,6 +265,21 @@ TEST_CASE("wall particles: concave corners (L-shaped outer wall, square island)"
   std::size_t island = 0;
   for (const auto& q : w) island += q.wall == 1;
   CHECK(island > 0);
+  // Behind two edges (`shared`) exactly in the corner squares, layers dx a side, of the corners
+  // the water wraps around: the L's notch at (1, 1) and the island's four corners.
+  const real band = layers * dx;
+  std::size_t shared = 0, notch = 0;
+  for (const auto& q : w) {
+    const real x = q.position[0], y = q.position[1];
+    const bool in_notch = x > 1 && y > 1 && x < 1 + band && y < 1 + band;
+    const bool in_island = x > 0.3 && x < 0.6 && y > 0.3 && y < 0.7;
+    const bool island_corner = in_island && (x - 0.3 < band || 0.6 - x < band) && (y - 0.3 < band || 0.7 - y < band);
+    CHECK(q.shared == (in_notch || island_corner));
+    shared += q.shared;
+    notch += in_notch;
+  }
+  MESSAGE("L shape with island: " << shared << " wall particles behind two edges, " << notch << " in the notch");
+  CHECK(notch == layers * layers);
 }
 
 TEST_CASE("wall particles: annulus, arcs offset exactly on concentric circles") {
