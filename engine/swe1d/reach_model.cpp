@@ -571,9 +571,9 @@ void ReachModel::pass_kernel_moments() {
       store_.data(f_.shore)[i] = 0;
       regulariser = 1;
       // A giving interface's lane is re-laid every step as a regular row (relay_giving_lane), but
-      // its sums are cut at the strip's far end, which made its pair factor up to 1.25 / 0.963 of
-      // the lattice's and held the reach's last metres about 1 mm up (cases/coupled_uniform/
-      // README.md): it carries the row's own 1 / lbar. A receiving lane keeps its sums: with the
+      // its sums are cut at the strip's far end: lbar down to the 0.8 bound against the row's
+      // 0.963, a 1 / lbar up to 1.2 times the row's, which held the reach's last metres about
+      // 1 mm up (cases/coupled_uniform/README.md). It carries the row's own 1 / lbar. A receiving lane keeps its sums: with the
       // lattice value there the junction's 2D -> 1D level step grew from -0.47 to -0.75 %.
       const int e = open_end_of(i);
       if (e >= 0 && open_ends_[static_cast<std::size_t>(e)].condition->is_interface()) {
