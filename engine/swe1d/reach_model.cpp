@@ -75,6 +75,7 @@ ReachModel::ReachModel(std::vector<ReachSetup> reaches, Solver1DConfig config)
         return r;
       }()),
       search_(1, config.sort), scratch_(std::make_unique<Scratch>()) {
+  lattice_inv_lbar_ = 1 / lattice_lbar<1>(config_.h_factor);
   const FieldRegistry& reg = store_.registry();
   // Each id by its own name, so the order of the Fields members cannot go out of step.
   f_.sg = reg.require("sg");
@@ -505,7 +506,6 @@ void ReachModel::pass_kernel_moments() {
   const real* c = store_.data(f_.c);
   const real* level = store_.data(f_.level);
   const real g = config_.gravity;
-  const real lattice_inv_lbar = 1 / lattice_lbar<1>(config_.h_factor);
   std::vector<MomentSums<real>>& ghost = scratch_->ghost_moments;  // reused: no allocation per pass
   ghost.assign(store_.size(), MomentSums<real>{});
   // Mirror ghosts at walls (scalar: only a few particles).
@@ -576,10 +576,9 @@ void ReachModel::pass_kernel_moments() {
       // 1 mm up (cases/coupled_uniform/README.md). It carries the row's own 1 / lbar. A receiving lane keeps its sums: with the
       // lattice value there the junction's 2D -> 1D level step grew from -0.47 to -0.75 %.
       const int e = open_end_of(i);
-      if (e >= 0 && open_ends_[static_cast<std::size_t>(e)].condition->is_interface()) {
+      if (e >= 0) {
         const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
-        const real inward_speed = end.upstream ? end.velocity : -end.velocity;
-        if (!(inward_speed > 0)) buffer_inv_lbar = lattice_inv_lbar;
+        if (end.condition->is_interface() && !end.receiving()) buffer_inv_lbar = lattice_inv_lbar_;
       }
     }
     // Quadratic in the departure: a switch linear in u would turn the O(1) regulariser
@@ -1114,9 +1113,9 @@ void ReachModel::update_open_boundaries(real time) {
     std::sort(lane.begin(), lane.end());
     std::vector<real> beyond(lane.size());
     for (std::size_t k = 0; k < lane.size(); ++k) beyond[k] = lane[k].first;
-    const real inward_speed = end.upstream ? end.velocity : -end.velocity;
+    const real inward_speed = end.inward_speed();
     // An interface receives through a conveyor fed by the volume the other model gave.
-    const bool receiving = end.condition->is_interface() && inward_speed > 0;
+    const bool receiving = end.receiving();
     const bool conveyor = end.condition->imposes_inflow() || receiving;
     boundary::Conveyor::Plan plan;
     real volume = end.area * spacing;

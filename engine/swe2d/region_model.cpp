@@ -1306,6 +1306,7 @@ real RegionModel::stable_dt(real cfl) const {
   const real *h = store_.data(f_.h), *u = store_.data(f_.u), *v = store_.data(f_.v), *c = store_.data(f_.c);
   const real *d = store_.data(f_.d), *dddt = store_.data(f_.dddt), *kind = store_.data(f_.kind);
   const real *wall_a = store_.data(f_.wall_a), *nud = store_.data(f_.nud);
+  const bool turbulent = config_.turbulent();  // nud is 0 (never written) without the closure
   return tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, n, 4096), std::numeric_limits<real>::infinity(),
       [&](const tbb::blocked_range<std::size_t>& range, real dt) {
@@ -1317,7 +1318,7 @@ real RegionModel::stable_dt(real cfl) const {
           // Positivity (Chang, Chang & Garcia 2021): depth may shrink by at most half in a step.
           if (dddt[i] < 0) dt = std::min(dt, 0.5 * d[i] / -dddt[i]);
           // The turbulence closure's diffusion: dt <= 0.125 h^2 / nu (Morris et al. 1997).
-          if (nud[i] > 0) dt = std::min(dt, 0.125 * h[i] * h[i] * d[i] / nud[i]);
+          if (turbulent && nud[i] > 0) dt = std::min(dt, 0.125 * h[i] * h[i] * d[i] / nud[i]);
           // Repellent walls are stiff: the force condition dt <= 0.25 sqrt(h / |a|) (Monaghan 1992).
           if (wall_a[i] > 0) dt = std::min(dt, 0.25 * std::sqrt(h[i] / wall_a[i]));
         }
@@ -1607,7 +1608,7 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     // lost 6-9 mm less head than the 2D run (cases/junction90/README.md). A receiving side
     // enters with the reach's one velocity, as a reach's water would.
     const real line_velocity = p.outward_velocity + c.outward_velocity;
-    const bool giving = !(-p.outward_velocity > 0);
+    const bool giving = !(seg.interface_inward_speed() > 0);
     const real own_mean = wet_columns > 0 ? own_velocity / wet_columns : 0;
     for (std::size_t k = 0; k < seg.columns; ++k) {
       seg.depth[k] = p.area > 0 ? std::max(p.level + c.level - seg.column_bed[k], real(0)) : 0;
@@ -1720,7 +1721,9 @@ void RegionModel::update_open_boundaries(real time) {
     const real dx = setup.spacing, w = seg.column_width;
     // An interface receives through conveyors fed by the volume the other model gave, spread
     // over the columns by their flow area (one velocity across the edge, as the reach has).
-    const real port_inward_speed = seg.condition->is_interface() ? -seg.port.at(0).outward_velocity : 0;
+    const real port_inward_speed = seg.interface_inward_speed();
+    // A giving interface column's own departure from the line's mean velocity (set_segment_state).
+    const real line_velocity = seg.port.at(0).outward_velocity + seg.port.hand_over.outward_velocity;
     const bool receiving = port_inward_speed > 0;
     const bool conveyor = seg.condition->imposes_inflow() || receiving;
     seg.port.lump = std::max(seg.port.lump, given_now[k]);
@@ -1789,7 +1792,7 @@ void RegionModel::update_open_boundaries(real time) {
       y = store_.data(f_.y);
       m = store_.data(f_.m);
       real *depth = store_.data(f_.d), *u = store_.data(f_.u), *v = store_.data(f_.v);
-      const real un = seg.normal_velocity[c], ut = seg.tangential_velocity[c];
+      const real un = seg.normal_velocity[c], ut = seg.tangential_velocity[c], deviation = un - line_velocity;
       for (std::size_t j = 0; j < plan.positions.size(); ++j) {
         const bool fresh = j >= plan.kept;
         const std::size_t i = fresh ? first + (j - plan.kept) : lane[passed + j].second;
@@ -1818,7 +1821,6 @@ void RegionModel::update_open_boundaries(real time) {
           // buffer at S = 1e-3) that pushed the water into the region.
           const couple::HandOverCorrection& c = seg.port.hand_over;
           if (p.area > 0) depth[i] = std::max(p.level + c.level - setup.bed->elevation(x[i], y[i]), real(1e-3) * d);
-          const real deviation = un - (seg.port.at(0).outward_velocity + c.outward_velocity);  // a giving column's own
           u[i] = (p.outward_velocity + c.outward_velocity + deviation) * seg.outward[0] + ut * seg.tangent[0];
           v[i] = (p.outward_velocity + c.outward_velocity + deviation) * seg.outward[1] + ut * seg.tangent[1];
           if (receiving) store_.data(f_.m)[i] = volume;

@@ -159,6 +159,10 @@ class ReachModel final : public sim::Model {
     boundary::BoundaryCondition::Memory memory;        ///< the relaxed kinds' incoming invariant
     couple::Port port;                                 ///< an interface's (condition->is_interface())
     real hand_over_area = 0;  ///< an interface buffer's port.hand_over as an area (top width at the line x level)
+    /// The boundary velocity into the reach (m/s).
+    real inward_speed() const noexcept { return upstream ? velocity : -velocity; }
+    /// An interface taking water from the other model (its buffer a conveyor fed by the given volume).
+    bool receiving() const noexcept { return condition->is_interface() && inward_speed() > 0; }
   };
   /// The open end of interface boundary `name`, or nullptr.
   const OpenEnd* find_interface(const std::string& name) const noexcept;
@@ -199,6 +203,7 @@ class ReachModel final : public sim::Model {
   Fields f_{};
   NeighbourSearch search_;
   real h_cap_ = 0;
+  real lattice_inv_lbar_ = 1;  ///< 1 / lbar of a regular row (sph/lattice_renormalisation.hpp): a giving interface buffer's
   struct Scratch;
   std::unique_ptr<Scratch> scratch_;
 };

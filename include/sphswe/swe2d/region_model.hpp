@@ -257,6 +257,9 @@ class RegionModel final : public sim::Model {
     std::vector<boundary::BoundaryCondition::Memory> memory;       ///< per column: relaxed kinds
     real time = 0, inflow = 0, outflow = 0;  ///< time of the last update (s); cumulative volumes (m^3)
     couple::Port port;                       ///< an interface's (condition->is_interface())
+    /// An interface's velocity into this side at the line (the other model's), 0 for other kinds;
+    /// above 0 the interface receives (conveyors fed by the given volume), otherwise it gives.
+    real interface_inward_speed() const noexcept { return condition->is_interface() ? -port.at(0).outward_velocity : 0; }
   };
   /// The open segment of interface boundary `name`, or nullptr.
   const OpenSegment* find_interface(const std::string& name) const noexcept;
