@@ -775,6 +775,11 @@ RunSummary Simulation::run(const RunOptions& options) {
     summary.set("threads", static_cast<std::int64_t>(
                                tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
     summary.set("xsimd_arch", simd_arch_name());
+    // Wall time inside each stage of the step graph (StageGraph's clocks), for tuning runs: with
+    // more than one thread, stages that run side by side overlap, so these need not sum to the wall.
+    JsonObject stages;
+    for (const auto& [name, seconds] : stage_seconds()) stages.set(name, seconds);
+    summary.set_object("stage_seconds", stages);
     const auto& rows = ledger.rows();
     summary.set("final_volume_error", rows.empty() ? 0.0 : rows.back().relative_closure);
     summary.set("worst_volume_error", ledger.worst_relative_closure());

@@ -1435,14 +1435,21 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
   FluidSample out;
   if (store_.size() == 0) return out;
   const CellGrid& grid = search_.grid();
-  std::int64_t cx, cy;
-  grid.cell_coordinates(px, py, cx, cy);
+  // Only the cells within reach of the point, not all 3 x 3 around it: a particle with weight
+  // here lies within the largest support (support x h_limit) and has moved at most
+  // cell / 2 - h_limit since it was binned (NeighbourSearch's bound). The coupler samples every
+  // interface this way each step.
+  const real h_limit = search_.h_limit();
+  const real reach = Kernel::support * h_limit + std::max(grid.cell_size() / 2 - h_limit, real(0));
+  std::int64_t cx_lo, cy_lo, cx_hi, cy_hi;
+  grid.cell_coordinates(px - reach, py - reach, cx_lo, cy_lo);
+  grid.cell_coordinates(px + reach, py + reach, cx_hi, cy_hi);
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *d = store_.data(f_.d), *level = store_.data(f_.level), *u = store_.data(f_.u), *v = store_.data(f_.v);
   const real* kind = store_.data(f_.kind);
-  for (std::int64_t oy = -1; oy <= 1; ++oy)
-    for (std::int64_t ox = -1; ox <= 1; ++ox) {
-      const std::uint64_t key = grid.key_of_cell(cx + ox, cy + oy);
+  for (std::int64_t cy = cy_lo; cy <= cy_hi; ++cy)
+    for (std::int64_t cx = cx_lo; cx <= cx_hi; ++cx) {
+      const std::uint64_t key = grid.key_of_cell(cx, cy);
       if (key == ~std::uint64_t{0}) continue;
       const std::size_t cell = grid.find_cell(key);
       if (cell >= grid.cell_count()) continue;
