@@ -72,6 +72,17 @@ Conveyor::Plan relay_giving_lane(std::span<const real> beyond, std::span<const r
   return plan;
 }
 
+Conveyor::Plan keep_giving_lane(std::span<const real> beyond, real depth, real spacing) {
+  Conveyor::Plan plan;
+  while (plan.dropped < beyond.size() && beyond[plan.dropped] < 0) ++plan.dropped;
+  while (plan.dropped + plan.kept < beyond.size() && beyond[plan.dropped + plan.kept] <= depth) {
+    plan.positions.push_back(beyond[plan.dropped + plan.kept]);
+    ++plan.kept;
+  }
+  for (real b : buffer_fill(plan.kept ? plan.positions.back() : -1, spacing, depth)) plan.positions.push_back(b);
+  return plan;
+}
+
 std::vector<real> buffer_fill(real outermost, real spacing, real depth) {
   std::vector<real> beyond;
   for (real b = outermost < 0 ? 0.5 * spacing : outermost + spacing; b <= depth; b += spacing) beyond.push_back(b);

@@ -1755,10 +1755,8 @@ void RegionModel::update_open_boundaries(real time) {
         plan = seg.conveyors[c].advance(beyond, area, inward_speed, elapsed[k], seg.buffer_depth, dx);
         volume = seg.conveyors[c].particle_volume();
       } else if (seg.condition->is_interface()) {
-        // Giving: as in 1D, re-laid at the other model's density (buffer_lane.hpp).
-        std::vector<real> volumes(lane.size());
-        for (std::size_t j = 0; j < lane.size(); ++j) volumes[j] = m[lane[j].second];
-        plan = boundary::relay_giving_lane(beyond, volumes, area, seg.buffer_depth, dx);
+        // Giving: the lane continues the water's own arrangement (buffer_lane.hpp).
+        if (d > 0) plan = boundary::keep_giving_lane(beyond, seg.buffer_depth, dx);
       } else {
         // Stage, rating, free: as in 1D (buffer_lane.hpp).
         while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
@@ -1812,7 +1810,7 @@ void RegionModel::update_open_boundaries(real time) {
           store_.data(f_.manning)[i] = setup.manning;
           set_lattice_moments(i);
         }
-        if (fresh || conveyor || seg.condition->is_interface()) {  // conveyors and interfaces re-lay their particles; other lanes keep them where they moved
+        if (fresh || conveyor) {  // conveyors re-lay their particles; other lanes keep them where they moved
           x[i] = seg.start[0] + a * seg.tangent[0] + plan.positions[j] * seg.outward[0];
           y[i] = seg.start[1] + a * seg.tangent[1] + plan.positions[j] * seg.outward[1];
         }

@@ -48,7 +48,7 @@ class Conveyor {
   real fed_unplaced_ = 0;  ///< advance_fed: volume fed while the buffer had never been wet (no m0 yet)
 };
 
-/// The giving side of a 1D-2D interface (couple/port.hpp): its lane's particles (distances
+/// The giving side of a reach's interface (couple/port.hpp): its lane's particles (distances
 /// `beyond`, ascending; volumes `volume`) re-laid outwards from the nearest one outside at
 /// spacing volume / `area`, the other model's density there. They carry the other model's
 /// velocity, which before a wave front arrives there is still the old one (at rest): moved with
@@ -57,6 +57,20 @@ class Conveyor {
 /// those within `depth` are kept, and new ones one `spacing` apart fill the lane beyond them.
 Conveyor::Plan relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
                                  real spacing);
+
+/// The giving side of a 2D interface: its lane continues the water's own arrangement. The
+/// particles that crossed keep their places and move on with the other model's state (the
+/// characteristic hand-over gives a bore the bore's velocity there, so the lane is no wall);
+/// those that drifted back inside are dropped, those beyond `depth` leave, and new ones one
+/// `spacing` apart fill the lane beyond the outermost one kept. Re-laid in columns at the
+/// other model's density instead (relay_giving_lane, as the 1D side still is), a lane whose
+/// water had been sheared or compressed into another arrangement (a bore's 0.46 x 0.38 m
+/// lattice against columns of 0.34 x 0.5 m) met the water with a different pattern of
+/// neighbours, and the water's pressure sums drew it out: the coupled dam break stood 12 mm
+/// (1.6 %) low before its 2D -> 1D line, the bend 0.5-0.9 mm (1-1.5 %)
+/// (cases/coupled_dambreak/README.md). A reach's lane kept this way instead was worse (the dam
+/// break's 1D -> 2D reflection 4.5 -> 8.4 %): a row has no arrangement to mismatch.
+Conveyor::Plan keep_giving_lane(std::span<const real> beyond, real depth, real spacing);
 
 /// Distances beyond the line of the particles that fill a non-conveyor lane to `depth`, one
 /// `spacing` apart from its outermost particle (`outermost` < 0: an empty lane, from half a
