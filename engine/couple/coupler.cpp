@@ -41,6 +41,8 @@ void Coupler::exchange() {
     link.a->received = link.b->given;
     link.a->reserve = link.b->lump;
     link.b->reserve = link.a->lump;
+    link.a->other_momentum_head = link.b->momentum_head;
+    link.b->other_momentum_head = link.a->momentum_head;
   }
   // The samples only read the models: every side of every interface at once.
   tbb::parallel_for(std::size_t{0}, 2 * links_.size(), [this](std::size_t k) {

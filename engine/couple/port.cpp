@@ -6,13 +6,18 @@ namespace sphswe::couple {
 
 PortState Port::at(real distance) const noexcept {
   if (stations.empty()) return {};
-  if (distance <= beyond.front()) return stations.front();
-  if (distance >= beyond.back()) return stations.back();
-  const auto k = static_cast<std::size_t>(std::upper_bound(beyond.begin(), beyond.end(), distance) - beyond.begin());
-  const real t = (distance - beyond[k - 1]) / (beyond[k] - beyond[k - 1]);
-  const PortState &a = stations[k - 1], &b = stations[k];
-  return {a.area + t * (b.area - a.area), a.level + t * (b.level - a.level),
-          a.outward_velocity + t * (b.outward_velocity - a.outward_velocity)};
+  PortState p;
+  if (distance <= beyond.front()) p = stations.front();
+  else if (distance >= beyond.back()) p = stations.back();
+  else {
+    const auto k = static_cast<std::size_t>(std::upper_bound(beyond.begin(), beyond.end(), distance) - beyond.begin());
+    const real t = (distance - beyond[k - 1]) / (beyond[k] - beyond[k - 1]);
+    const PortState &a = stations[k - 1], &b = stations[k];
+    p = {a.area + t * (b.area - a.area), a.level + t * (b.level - a.level),
+         a.outward_velocity + t * (b.outward_velocity - a.outward_velocity)};
+  }
+  p.level += level_offset();
+  return p;
 }
 
 real Port::take(real flux_volume, real elapsed, real relaxation_time) noexcept {

@@ -1028,7 +1028,9 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
     // Moved towards where the two sides' Riemann invariants meet (couple/characteristic_hand_over.hpp).
     end.port.set_hand_over(interior, zb, config_.gravity);
     const couple::HandOverCorrection& c = end.port.hand_over;
-    end.hand_over_area = section.top_width(std::max(p.level - zb, real(0))) * c.level;
+    // The port's level is this side's equivalent (the other side's momentum excess added,
+    // couple/port.hpp); its area is the other model's, so the area takes both.
+    end.hand_over_area = section.top_width(std::max(p.level - zb, real(0))) * (c.level + end.port.level_offset());
     end.area = std::max(p.area + end.hand_over_area, real(0));
     end.level = p.level + c.level;
     end.depth = std::max(end.level - zb, real(0));

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "sphswe/core/error.hpp"
+#include "sphswe/couple/momentum_head.hpp"
 #include "sphswe/neighbour/traversal.hpp"
 #include "sphswe/sph/lattice_renormalisation.hpp"
 #include "sphswe/sph/wendland_kernel.hpp"
@@ -1592,17 +1593,25 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
   }
   if (seg.condition->is_interface()) {
     // An interface: the other model's level and velocity at the line (the coupler's stations).
-    const couple::PortState p = seg.port.at(0);
     // Moved towards where the two sides' Riemann invariants meet (couple/characteristic_hand_over.hpp),
     // with this side's water next to the line as the section's mean (the reach has one state across it).
     real own_depth = 0, own_velocity = 0, bed = 0, wet_columns = 0;
+    std::vector<real> wet_depth, wet_velocity;
     for (std::size_t k = 0; k < seg.columns; ++k) {
       bed += seg.column_bed[k] / static_cast<real>(seg.columns);
       if (!wet[k]) continue;
       own_depth += interior[k].depth;
       own_velocity += interior[k].normal_velocity;
       wet_columns += 1;
+      wet_depth.push_back(interior[k].depth);
+      wet_velocity.push_back(interior[k].normal_velocity);
     }
+    // A giving side's momentum excess over the reach's one velocity (couple/momentum_head.hpp):
+    // both sides' buffers take the level across the line that carries the momentum flux on.
+    // Entering water carries the reach's one velocity, so a receiving side has none.
+    const bool giving = !(seg.interface_inward_speed() > 0);
+    seg.port.momentum_head = giving ? couple::momentum_head(wet_depth, wet_velocity, g) : 0;
+    const couple::PortState p = seg.port.at(0);
     seg.port.set_hand_over(
         wet_columns > 0 ? boundary::State{own_depth / wet_columns, own_velocity / wet_columns} : boundary::State{}, bed,
         g);
@@ -1615,7 +1624,6 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     // lost 6-9 mm less head than the 2D run (cases/junction90/README.md). A receiving side
     // enters with the reach's one velocity, as a reach's water would.
     const real line_velocity = p.outward_velocity + c.outward_velocity;
-    const bool giving = !(seg.interface_inward_speed() > 0);
     const real own_mean = wet_columns > 0 ? own_velocity / wet_columns : 0;
     for (std::size_t k = 0; k < seg.columns; ++k) {
       seg.depth[k] = p.area > 0 ? std::max(p.level + c.level - seg.column_bed[k], real(0)) : 0;
