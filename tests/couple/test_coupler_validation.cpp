@@ -11,9 +11,10 @@
 //    reflected at each interface (10 m upstream of it, after the bore has passed, against the
 //    run without that interface) at most 2 % of the incident height;
 //  * the ledger of both closes to 1e-9 and the two sides' exchange cancels.
-// Binding: the ledgers, the uniform flow's depth (every instant) and discharge (mean profile), and
-// its level steps. The open items (cases/coupled_*/README.md), the discharge at single instants
-// and the dam break, are marked may_fail: they run and print their figures.
+// Binding: the ledgers, the uniform flow's depth (every instant) and discharge (mean profile), its
+// level steps, and the dam break's profiles. The open items (cases/coupled_*/README.md), the
+// discharge at single instants and the dam break's reflections, are marked may_fail: they run and
+// print their figures.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -220,51 +221,77 @@ TEST_CASE("coupled dam break: the ledger closes and the exchange cancels") {
   check_ledger(coupled_run("coupled_dambreak"), "coupled_dambreak");
 }
 
-TEST_CASE("coupled dam break: within 2 % of the all-2D run and Stoker, reflections <= 2 %" * doctest::may_fail()) {
-  const auto& coupled = coupled_run("coupled_dambreak");
-  const auto all_2d = run_case("coupled_dambreak", {"output.frames=false"}, "all_2d.toml");
-  const auto all_1d = run_case("coupled_dambreak", {"output.frames=false"}, "all_1d.toml");
-  const double t = 100, g = 9.81;
-  const sphswe::testing::Stoker stoker(1.0, 0.5, 450.0, g);
-  const Profile two = region_profile(all_2d.out_dir, "channel", t);
-  double worst_2d = 0, worst_stoker = 0;
-  for (const Profile& p : {reach_profile(coupled.out_dir, "upper", t), region_profile(coupled.out_dir, "middle", t),
-                           reach_profile(coupled.out_dir, "lower", t)})
-    for (std::size_t k = 0; k < p.x.size(); ++k) {
-      if (std::abs(p.x[k] - (450.0 + stoker.shock_speed * t)) < 10) continue;  // the bore itself
-      worst_2d = std::max(worst_2d, std::abs(p.d[k] / interpolate(two.x, two.d, p.x[k]) - 1));
-      worst_stoker = std::max(worst_stoker, std::abs(p.d[k] / stoker.depth(p.x[k], t) - 1));
-    }
-  // Reflections: 10 m upstream of each interface, after the bore has passed, the coupled depth
-  // against the run without that interface (all-1D for the first, all-2D for the second).
-  const double incident = stoker.hm - 0.5;
-  auto reflection = [&](const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b, double x) {
-    const double after = (x - 450.0) / stoker.shock_speed + 5;
-    double worst = 0;
-    for (std::size_t k = 0; k < a[0].size(); ++k)
-      if (a[0][k] > after) worst = std::max(worst, std::abs(a[1][k] - interpolate(b[0], b[1], a[0][k])));
-    return worst / incident;
-  };
-  const auto gauge = [](const std::filesystem::path& out, const std::string& name) {
-    return read_csv_columns(out / "probes" / ("gauge_" + name + ".csv"));
-  };
-  auto section_gauge = [&](const std::filesystem::path& out, const std::string& x) {
-    std::vector<std::vector<double>> mean;
-    for (int y : {1, 3, 5, 7, 9}) {
-      const auto c = gauge(out, x + "_y" + std::to_string(y));
-      if (mean.empty()) mean = {c[0], std::vector<double>(c[0].size(), 0)};
-      for (std::size_t k = 0; k < mean[0].size(); ++k) mean[1][k] += c[1][k] / 5;
-    }
-    return mean;
-  };
-  const double first = reflection(gauge(coupled.out_dir, "x590"), gauge(all_1d.out_dir, "x590"), 590);
-  const double second = reflection(section_gauge(coupled.out_dir, "x680"), section_gauge(all_2d.out_dir, "x680"), 680);
-  std::printf("coupled_dambreak at t = 100 s, beyond 10 m of the bore: vs all-2D %.2f %%, vs Stoker %.2f %% "
-              "(largest); reflected at the 1D->2D interface %.1f %%, at the 2D->1D interface %.1f %% of the incident "
-              "height %.3f m\n",
-              100 * worst_2d, 100 * worst_stoker, 100 * first, 100 * second, incident);
-  CHECK(worst_2d <= 0.02);
-  CHECK(worst_stoker <= 0.02);
-  CHECK(first <= 0.02);
-  CHECK(second <= 0.02);
+namespace {
+
+/// The coupled dam break against its all-2D run, Stoker and (for the first reflection) its
+/// all-1D run, run once and shared by the two test cases below.
+struct DamBreakFigures {
+  double worst_2d = 0, worst_stoker = 0;  ///< largest relative depth difference, beyond 10 m of the bore
+  double first = 0, second = 0;           ///< reflected at the 1D -> 2D and 2D -> 1D lines, over the incident height
+};
+
+const DamBreakFigures& dambreak_figures() {
+  static const DamBreakFigures result = [] {
+    const auto& coupled = coupled_run("coupled_dambreak");
+    const auto all_2d = run_case("coupled_dambreak", {"output.frames=false"}, "all_2d.toml");
+    const auto all_1d = run_case("coupled_dambreak", {"output.frames=false"}, "all_1d.toml");
+    const double t = 100, g = 9.81;
+    const sphswe::testing::Stoker stoker(1.0, 0.5, 450.0, g);
+    const Profile two = region_profile(all_2d.out_dir, "channel", t);
+    double worst_2d = 0, worst_stoker = 0;
+    for (const Profile& p : {reach_profile(coupled.out_dir, "upper", t), region_profile(coupled.out_dir, "middle", t),
+                             reach_profile(coupled.out_dir, "lower", t)})
+      for (std::size_t k = 0; k < p.x.size(); ++k) {
+        if (std::abs(p.x[k] - (450.0 + stoker.shock_speed * t)) < 10) continue;  // the bore itself
+        worst_2d = std::max(worst_2d, std::abs(p.d[k] / interpolate(two.x, two.d, p.x[k]) - 1));
+        worst_stoker = std::max(worst_stoker, std::abs(p.d[k] / stoker.depth(p.x[k], t) - 1));
+      }
+    // Reflections: 10 m upstream of each interface, after the bore has passed, the coupled depth
+    // against the run without that interface (all-1D for the first, all-2D for the second).
+    const double incident = stoker.hm - 0.5;
+    auto reflection = [&](const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
+                          double x) {
+      const double after = (x - 450.0) / stoker.shock_speed + 5;
+      double worst = 0;
+      for (std::size_t k = 0; k < a[0].size(); ++k)
+        if (a[0][k] > after) worst = std::max(worst, std::abs(a[1][k] - interpolate(b[0], b[1], a[0][k])));
+      return worst / incident;
+    };
+    const auto gauge = [](const std::filesystem::path& out, const std::string& name) {
+      return read_csv_columns(out / "probes" / ("gauge_" + name + ".csv"));
+    };
+    auto section_gauge = [&](const std::filesystem::path& out, const std::string& x) {
+      std::vector<std::vector<double>> mean;
+      for (int y : {1, 3, 5, 7, 9}) {
+        const auto c = gauge(out, x + "_y" + std::to_string(y));
+        if (mean.empty()) mean = {c[0], std::vector<double>(c[0].size(), 0)};
+        for (std::size_t k = 0; k < mean[0].size(); ++k) mean[1][k] += c[1][k] / 5;
+      }
+      return mean;
+    };
+    const double first = reflection(gauge(coupled.out_dir, "x590"), gauge(all_1d.out_dir, "x590"), 590);
+    const double second =
+        reflection(section_gauge(coupled.out_dir, "x680"), section_gauge(all_2d.out_dir, "x680"), 680);
+    std::printf("coupled_dambreak at t = 100 s, beyond 10 m of the bore: vs all-2D %.2f %%, vs Stoker %.2f %% "
+                "(largest); reflected at the 1D->2D interface %.1f %%, at the 2D->1D interface %.1f %% of the incident "
+                "height %.3f m\n",
+                100 * worst_2d, 100 * worst_stoker, 100 * first, 100 * second, incident);
+    return DamBreakFigures{worst_2d, worst_stoker, first, second};
+  }();
+  return result;
+}
+
+}  // namespace
+
+TEST_CASE("coupled dam break: within 2 % of the all-2D run and of Stoker") {
+  const DamBreakFigures& f = dambreak_figures();
+  CHECK(f.worst_2d <= 0.02);
+  CHECK(f.worst_stoker <= 0.02);
+}
+
+TEST_CASE("coupled dam break: the wave reflected at each interface <= 2 % of the incident height" *
+          doctest::may_fail()) {
+  const DamBreakFigures& f = dambreak_figures();
+  CHECK(f.first <= 0.02);
+  CHECK(f.second <= 0.02);
 }
