@@ -1596,7 +1596,9 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     // Moved towards where the two sides' Riemann invariants meet (couple/characteristic_hand_over.hpp),
     // with this side's water next to the line as the section's mean (the reach has one state across it).
     real own_depth = 0, own_velocity = 0, bed = 0, wet_columns = 0;
-    std::vector<real> wet_depth, wet_velocity;
+    std::vector<real> wet_depth, wet_velocity;  // of the wet columns, for the momentum head
+    wet_depth.reserve(seg.columns);
+    wet_velocity.reserve(seg.columns);
     for (std::size_t k = 0; k < seg.columns; ++k) {
       bed += seg.column_bed[k] / static_cast<real>(seg.columns);
       if (!wet[k]) continue;
