@@ -63,12 +63,11 @@ struct Port {
   /// inward speed.
   real relaxation_time(real inward_speed) const noexcept { return relaxation_spacings * spacing / inward_speed; }
 
-  /// Momentum excess at the line as a head, (beta - 1) U^2 / g with beta = A sum(a u^2) / Q^2
-  /// over the section (m): a 2D side's water whose velocity varies across the line carries more
-  /// momentum than a reach's one velocity does with the same discharge, so the two sides'
-  /// momentum fluxes (g A^2 / 2B + beta Q^2 / A) agree when its level stands that much below the
-  /// reach's. Set by the model (0 for a reach, which has one velocity); the coupler copies it to
-  /// the other side.
+  /// Momentum excess at the line as a head (m; couple/momentum_head.hpp): a 2D side's water
+  /// whose velocity varies across the line carries more momentum than a reach's one velocity
+  /// does with the same discharge, so the two sides' momentum fluxes (g A^2 / 2B + beta Q^2 / A)
+  /// agree when its level stands that much below the reach's. Set by the model (0 for a reach,
+  /// which has one velocity, and for a receiving side); the coupler copies it to the other side.
   real momentum_head = 0;
   real other_momentum_head = 0;  ///< set by the coupler: the other side's momentum_head
   /// What at() adds to the other model's level to give this side's equivalent (m).
