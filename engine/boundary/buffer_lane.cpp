@@ -72,14 +72,18 @@ Conveyor::Plan relay_giving_lane(std::span<const real> beyond, std::span<const r
   return plan;
 }
 
-Conveyor::Plan keep_giving_lane(std::span<const real> beyond, real depth, real spacing) {
+Conveyor::Plan keep_lane(std::span<const real> beyond, real depth, real spacing, BackInside back_inside,
+                         Refill refill) {
   Conveyor::Plan plan;
-  while (plan.dropped < beyond.size() && beyond[plan.dropped] < 0) ++plan.dropped;
-  while (plan.dropped + plan.kept < beyond.size() && beyond[plan.dropped + plan.kept] <= depth) {
-    plan.positions.push_back(beyond[plan.dropped + plan.kept]);
+  std::size_t inside = 0;
+  while (inside < beyond.size() && beyond[inside] < 0) ++inside;
+  (back_inside == BackInside::enters ? plan.entered : plan.dropped) = inside;
+  while (inside + plan.kept < beyond.size() && beyond[inside + plan.kept] <= depth) {
+    plan.positions.push_back(beyond[inside + plan.kept]);
     ++plan.kept;
   }
-  for (real b : buffer_fill(plan.kept ? plan.positions.back() : -1, spacing, depth)) plan.positions.push_back(b);
+  if (refill == Refill::always || plan.kept == 0)
+    for (real b : buffer_fill(plan.kept ? plan.positions.back() : -1, spacing, depth)) plan.positions.push_back(b);
   return plan;
 }
 

@@ -1034,7 +1034,7 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
     end.area = std::max(p.area + end.hand_over_area, real(0));
     end.level = p.level + c.level;
     end.depth = std::max(end.level - zb, real(0));
-    end.velocity = -inward * (p.outward_velocity + c.outward_velocity);
+    end.velocity = -inward * end.port.line_velocity();
     return;
   }
   const boundary::State b = end.condition->state(time, elapsed, section, zb, interior, config_.gravity, end.memory);
@@ -1136,15 +1136,9 @@ void ReachModel::update_open_boundaries(real time) {
     } else {
       // Stage, rating, free: buffer that crossed in enters, buffer beyond the strip goes; where
       // the boundary velocity points inwards, or the buffer is empty, it is filled up.
-      while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
-      if (end.area > 0)
-        while (plan.entered + plan.kept < lane.size() && beyond[plan.entered + plan.kept] <= end.buffer_depth) {
-          plan.positions.push_back(beyond[plan.entered + plan.kept]);
-          ++plan.kept;
-        }
-      if (end.area > 0 && (plan.kept == 0 || inward_speed > 0))
-        for (real b : boundary::buffer_fill(plan.kept ? plan.positions.back() : -1, spacing, end.buffer_depth))
-          plan.positions.push_back(b);
+      plan = boundary::keep_lane(beyond, end.area > 0 ? end.buffer_depth : real(-1), spacing,
+                                 boundary::BackInside::enters,
+                                 inward_speed > 0 ? boundary::Refill::always : boundary::Refill::when_empty);
     }
     for (std::size_t k = 0; k < plan.dropped; ++k) store_.mark_for_removal(lane[k].second);
     const std::size_t passed = plan.dropped + plan.entered;  // lane particles that leave the lane

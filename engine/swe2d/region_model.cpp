@@ -1595,28 +1595,24 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     // An interface: the other model's level and velocity at the line (the coupler's stations).
     // Moved towards where the two sides' Riemann invariants meet (couple/characteristic_hand_over.hpp),
     // with this side's water next to the line as the section's mean (the reach has one state across it).
-    real own_depth = 0, own_velocity = 0, bed = 0, wet_columns = 0;
-    std::vector<real> wet_depth, wet_velocity;  // of the wet columns, for the momentum head
-    wet_depth.reserve(seg.columns);
-    wet_velocity.reserve(seg.columns);
+    couple::SectionMomentum section;  // this side's water next to the line, over the wet columns
+    real own_velocity = 0, bed = 0;
     for (std::size_t k = 0; k < seg.columns; ++k) {
       bed += seg.column_bed[k] / static_cast<real>(seg.columns);
       if (!wet[k]) continue;
-      own_depth += interior[k].depth;
+      section.add(interior[k].depth, interior[k].normal_velocity);
       own_velocity += interior[k].normal_velocity;
-      wet_columns += 1;
-      wet_depth.push_back(interior[k].depth);
-      wet_velocity.push_back(interior[k].normal_velocity);
     }
+    const real wet_columns = static_cast<real>(section.columns);
+    const real own_mean = wet_columns > 0 ? own_velocity / wet_columns : 0;  // the section's mean velocity out
     // A giving side's momentum excess over the reach's one velocity (couple/momentum_head.hpp):
     // both sides' buffers take the level across the line that carries the momentum flux on.
     // Entering water carries the reach's one velocity, so a receiving side has none.
     const bool giving = !(seg.interface_inward_speed() > 0);
-    seg.port.momentum_head = giving ? couple::momentum_head(wet_depth, wet_velocity, g) : 0;
+    seg.port.momentum_head = giving ? section.head(g) : 0;
     const couple::PortState p = seg.port.at(0);
-    seg.port.set_hand_over(
-        wet_columns > 0 ? boundary::State{own_depth / wet_columns, own_velocity / wet_columns} : boundary::State{}, bed,
-        g);
+    seg.port.set_hand_over(wet_columns > 0 ? boundary::State{section.depth / wet_columns, own_mean} : boundary::State{},
+                           bed, g);
     const couple::HandOverCorrection& c = seg.port.hand_over;
     // A giving side (its water flows out into the reach) takes from the reach only what a reach
     // knows, the level and the section's mean velocity; how the velocity is spread across the
@@ -1625,8 +1621,7 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     // velocity on every column made the line straighten a skewed outflow: the coupled junction
     // lost 6-9 mm less head than the 2D run (cases/junction90/README.md). A receiving side
     // enters with the reach's one velocity, as a reach's water would.
-    const real line_velocity = p.outward_velocity + c.outward_velocity;
-    const real own_mean = wet_columns > 0 ? own_velocity / wet_columns : 0;
+    const real line_velocity = seg.port.line_velocity();
     for (std::size_t k = 0; k < seg.columns; ++k) {
       seg.depth[k] = p.area > 0 ? std::max(p.level + c.level - seg.column_bed[k], real(0)) : 0;
       seg.normal_velocity[k] = line_velocity;
@@ -1740,7 +1735,7 @@ void RegionModel::update_open_boundaries(real time) {
     // over the columns by their flow area (one velocity across the edge, as the reach has).
     const real port_inward_speed = seg.interface_inward_speed();
     // A giving interface column's own departure from the line's mean velocity (set_segment_state).
-    const real line_velocity = seg.port.at(0).outward_velocity + seg.port.hand_over.outward_velocity;
+    const real line_velocity = seg.port.line_velocity();
     const bool receiving = port_inward_speed > 0;
     const bool conveyor = seg.condition->imposes_inflow() || receiving;
     seg.port.lump = std::max(seg.port.lump, given_now[k]);
@@ -1766,18 +1761,12 @@ void RegionModel::update_open_boundaries(real time) {
         volume = seg.conveyors[c].particle_volume();
       } else if (seg.condition->is_interface()) {
         // Giving: the lane continues the water's own arrangement (buffer_lane.hpp).
-        if (d > 0) plan = boundary::keep_giving_lane(beyond, seg.buffer_depth, dx);
+        plan = boundary::keep_lane(beyond, d > 0 ? seg.buffer_depth : real(-1), dx, boundary::BackInside::dropped,
+                                   boundary::Refill::always);
       } else {
         // Stage, rating, free: as in 1D (buffer_lane.hpp).
-        while (plan.entered < lane.size() && beyond[plan.entered] < 0) ++plan.entered;
-        if (d > 0)
-          while (plan.entered + plan.kept < lane.size() && beyond[plan.entered + plan.kept] <= seg.buffer_depth) {
-            plan.positions.push_back(beyond[plan.entered + plan.kept]);
-            ++plan.kept;
-          }
-        if (d > 0 && (plan.kept == 0 || inward_speed > 0))
-          for (real b : boundary::buffer_fill(plan.kept ? plan.positions.back() : -1, dx, seg.buffer_depth))
-            plan.positions.push_back(b);
+        plan = boundary::keep_lane(beyond, d > 0 ? seg.buffer_depth : real(-1), dx, boundary::BackInside::enters,
+                                   inward_speed > 0 ? boundary::Refill::always : boundary::Refill::when_empty);
       }
       const real a = (static_cast<real>(c) + 0.5) * w;
       for (std::size_t j = 0; j < plan.dropped; ++j) store_.mark_for_removal(lane[j].second);

@@ -84,10 +84,13 @@ TEST_CASE("relay_giving_lane: the other model's density from the nearest particl
   CHECK(dry.positions.empty());
 }
 
-TEST_CASE("keep_giving_lane: the crossed water keeps its places, the lane is filled beyond it") {
+TEST_CASE("keep_lane, as a giving 2D lane: the crossed water keeps its places, the lane is filled beyond it") {
   // Two drifted back inside (dropped), three within the depth (kept where they are), one beyond.
   const std::vector<real> beyond{-0.3, -0.01, 0.05, 0.4, 0.62, 1.7};
-  const boundary::Conveyor::Plan lane = boundary::keep_giving_lane(beyond, 1.5, 0.5);
+  const auto giving = [](std::span<const real> b, real depth, real spacing) {
+    return boundary::keep_lane(b, depth, spacing, boundary::BackInside::dropped, boundary::Refill::always);
+  };
+  const boundary::Conveyor::Plan lane = giving(beyond, 1.5, 0.5);
   CHECK(lane.dropped == 2);
   CHECK(lane.entered == 0);  // nothing enters from a giving lane
   REQUIRE(lane.kept == 3);
@@ -98,7 +101,7 @@ TEST_CASE("keep_giving_lane: the crossed water keeps its places, the lane is fil
   REQUIRE(lane.positions.size() == 4);
   CHECK(lane.positions[3] == doctest::Approx(1.12));
   // An empty lane is laid from half a spacing out.
-  const boundary::Conveyor::Plan empty = boundary::keep_giving_lane(std::vector<real>{}, 1.5, 0.5);
+  const boundary::Conveyor::Plan empty = giving(std::vector<real>{}, 1.5, 0.5);
   REQUIRE(empty.positions.size() == 3);
   CHECK(empty.positions[0] == doctest::Approx(0.25));
   CHECK(empty.positions[2] == doctest::Approx(1.25));

@@ -58,19 +58,29 @@ class Conveyor {
 Conveyor::Plan relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
                                  real spacing);
 
-/// The giving side of a 2D interface: its lane continues the water's own arrangement. The
-/// particles that crossed keep their places and move on with the other model's state (the
-/// characteristic hand-over gives a bore the bore's velocity there, so the lane is no wall);
-/// those that drifted back inside are dropped, those beyond `depth` leave, and new ones one
-/// `spacing` apart fill the lane beyond the outermost one kept. Re-laid in columns at the
-/// other model's density instead (relay_giving_lane, as the 1D side still is), a lane whose
-/// water had been sheared or compressed into another arrangement (a bore's 0.46 x 0.38 m
-/// lattice against columns of 0.34 x 0.5 m) met the water with a different pattern of
-/// neighbours, and the water's pressure sums drew it out: the coupled dam break stood 12 mm
-/// (1.6 %) low before its 2D -> 1D line, the bend 0.5-0.9 mm (1-1.5 %)
-/// (cases/coupled_dambreak/README.md). A reach's lane kept this way instead was worse (the dam
-/// break's 1D -> 2D reflection 4.5 -> 8.4 %): a row has no arrangement to mismatch.
-Conveyor::Plan keep_giving_lane(std::span<const real> beyond, real depth, real spacing);
+/// What becomes of a lane particle that has drifted back inside the line: it enters the domain,
+/// or (a giving interface's lane holds the other model's water) it is dropped.
+enum class BackInside { enters, dropped };
+/// When new particles fill a lane, one spacing apart from beyond its outermost kept one out to
+/// its depth: always, or only when nothing is kept.
+enum class Refill { always, when_empty };
+/// A lane whose particles move on with the boundary state and stay where they moved: those back
+/// inside the line enter or are dropped (`back_inside`), those within `depth` are kept, the rest
+/// leave, and new ones fill it (`refill`). A `depth` below 0 is a dry lane: nothing is kept or
+/// filled. Stage, rating and free ends keep their lanes this way (filled always where the
+/// boundary velocity points inwards, else only when empty), and so does a 2D giving interface
+/// (dropped, filled always): its lane continues the water's own arrangement, the particles that
+/// crossed moving on with the reach's state (the characteristic hand-over gives a bore the
+/// bore's velocity there, so the lane is no wall). Re-laid in columns at the reach's density
+/// instead (relay_giving_lane, as a reach's giving lane still is), a lane whose water had been
+/// sheared or compressed into another arrangement (a bore's 0.46 x 0.38 m lattice against
+/// columns of 0.34 x 0.5 m) met the water with a different pattern of neighbours, and the
+/// water's pressure sums drew it out: the coupled dam break stood 12 mm (1.6 %) low before its
+/// 2D -> 1D line, the bend 0.5-0.9 mm (1-1.5 %) (cases/coupled_dambreak/README.md). A reach's
+/// lane kept this way instead was worse (the dam break's 1D -> 2D reflection 4.5 -> 8.4 %): a
+/// row has no arrangement to mismatch.
+Conveyor::Plan keep_lane(std::span<const real> beyond, real depth, real spacing, BackInside back_inside,
+                         Refill refill);
 
 /// Distances beyond the line of the particles that fill a non-conveyor lane to `depth`, one
 /// `spacing` apart from its outermost particle (`outermost` < 0: an empty lane, from half a

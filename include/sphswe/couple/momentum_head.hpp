@@ -17,21 +17,33 @@
 
 namespace sphswe::couple {
 
-/// depth[k], outward velocity[k] of the wet columns; 0 for none, water at rest, or a flow
-/// near critical (beta Fr^2 above 0.9, where the linearisation fails; a reach is subcritical
-/// at an interface anyway).
-inline real momentum_head(std::span<const real> depth, std::span<const real> velocity, real g) noexcept {
-  real area = 0, discharge = 0, momentum = 0;
-  for (std::size_t k = 0; k < depth.size(); ++k) {
-    area += depth[k];
-    discharge += depth[k] * velocity[k];
-    momentum += depth[k] * velocity[k] * velocity[k];
+/// The sums over a line's wet columns (equal widths) the head is worked out from.
+struct SectionMomentum {
+  real depth = 0, discharge = 0, momentum = 0;  ///< sums of d, d u and d u^2 (u: velocity out of the line)
+  std::size_t columns = 0;                      ///< wet columns added
+
+  void add(real d, real u) noexcept {
+    depth += d;
+    discharge += d * u;
+    momentum += d * u * u;
+    ++columns;
   }
-  if (!(area > 0)) return 0;
-  const real mean = discharge / area, mean_square = momentum / area;
-  const real beta_froude2 = mean_square / (g * area / static_cast<real>(depth.size()));  // beta Fr^2
-  if (!(beta_froude2 < 0.9)) return 0;
-  return std::max(mean_square - mean * mean, real(0)) / (g * (1 - beta_froude2));
+  /// The head; 0 for no water, water at rest, or a flow near critical (beta Fr^2 above 0.9,
+  /// where the linearisation fails; a reach is subcritical at an interface anyway).
+  real head(real g) const noexcept {
+    if (!(depth > 0)) return 0;
+    const real mean = discharge / depth, mean_square = momentum / depth;
+    const real beta_froude2 = mean_square / (g * depth / static_cast<real>(columns));  // beta Fr^2
+    if (!(beta_froude2 < 0.9)) return 0;
+    return std::max(mean_square - mean * mean, real(0)) / (g * (1 - beta_froude2));
+  }
+};
+
+/// The head of wet columns with depth[k] and outward velocity[k].
+inline real momentum_head(std::span<const real> depth, std::span<const real> velocity, real g) noexcept {
+  SectionMomentum section;
+  for (std::size_t k = 0; k < depth.size(); ++k) section.add(depth[k], velocity[k]);
+  return section.head(g);
 }
 
 }  // namespace sphswe::couple

@@ -84,6 +84,9 @@ struct Port {
   /// and the other model's state at the line above the bed `bed` there; none where the other
   /// side is dry.
   void set_hand_over(const boundary::State& own, real bed, real g) noexcept;
+  /// The velocity out of this side its buffer takes at the line: the other model's there, moved
+  /// by the hand-over.
+  real line_velocity() const noexcept { return at(0).outward_velocity + hand_over.outward_velocity; }
   /// Received and not yet entered: part of the receiving model's storage (m^3).
   real pending() const noexcept { return received - entered; }
   /// Net volume the model received at this interface (m^3; negative: it gave).
