@@ -13,12 +13,32 @@ constexpr std::array<real, 8> gauss_x{0.0950125098376374, 0.2816035507792589, 0.
 constexpr std::array<real, 8> gauss_w{0.1894506104550685, 0.1826034150449236, 0.1691565193950025, 0.1495959888165767,
                                       0.1246289712555339, 0.0951585116824928, 0.0622535239386479, 0.0271524594117541};
 
-/// Root of an increasing f on [lo, hi] with f(lo) < 0 < f(hi): bisection to 1e-13 relative.
+/// Root of an increasing f on [lo, hi] with f(lo) < 0 < f(hi), to 1e-13 relative: regula falsi
+/// with the Illinois halving of the end that stays (Dowell & Jarratt 1971), which keeps the
+/// bracket and needs about 10 evaluations where bisection needs 45; each evaluation of w(d) is
+/// a 16-point quadrature, and a 1D open end solves once or three times a step. A secant that is
+/// not finite or leaves the bracket (f(0) may be -inf, as Q / A(0) is) bisects instead.
 template <class F>
-real bisect(F&& f, real lo, real hi) {
+real bracketed_root(F&& f, real lo, real hi) {
+  real f_lo = f(lo), f_hi = f(hi);
+  int kept = 0;  // which end the last step kept: -1 lo, +1 hi
   for (int k = 0; k < 200 && hi - lo > 1e-13 * hi; ++k) {
-    const real mid = 0.5 * (lo + hi);
-    (f(mid) < 0 ? lo : hi) = mid;
+    real x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+    const real fx = f(x);
+    if (fx < 0) {
+      lo = x;
+      f_lo = fx;
+      if (kept == 1) f_hi *= 0.5;  // hi kept twice running: halve its weight (Illinois)
+      kept = 1;
+    } else if (fx > 0) {
+      hi = x;
+      f_hi = fx;
+      if (kept == -1) f_lo *= 0.5;
+      kept = -1;
+    } else {
+      return x;
+    }
   }
   return 0.5 * (lo + hi);
 }
@@ -57,7 +77,7 @@ State inflow_with_discharge(const Section& section, real discharge, real r_plus,
   if (closed && !(r_plus > 0)) return {0, 0};
   const auto inflow_speed = [&](real d) { return closed ? real(0) : discharge / section.area(d); };
   const auto f = [&](real d) { return riemann_function(section, d, g) - inflow_speed(d) - r_plus; };
-  const real d = bisect(f, 0, upper_bracket(f, 1.0));
+  const real d = bracketed_root(f, 0, upper_bracket(f, 1.0));
   return {d, -inflow_speed(d)};
 }
 
@@ -71,15 +91,15 @@ State outflow_with_rating(const Section& section, const std::function<real(real)
   // The flux A (R+ - w) rises to its maximum at critical flow (u_n = c) and falls beyond:
   // find the critical depth of R+ (d/dd [A (R+ - w)] = B (u_n - c) = 0).
   const auto w = [&](real d) { return riemann_function(section, d, g); };
-  const real d_zero = bisect([&](real d) { return w(d) - r_plus; }, 0, upper_bracket([&](real d) { return w(d) - r_plus; }, 1.0));
+  const real d_zero = bracketed_root([&](real d) { return w(d) - r_plus; }, 0, upper_bracket([&](real d) { return w(d) - r_plus; }, 1.0));
   const auto excess_speed = [&](real d) {  // c - u_n on the branch u_n = R+ - w(d): increasing
     const real c = std::sqrt(g * section.area(d) / section.top_width(d));
     return c - (r_plus - w(d));
   };
-  const real d_critical = bisect(excess_speed, 0, d_zero);
+  const real d_critical = bracketed_root(excess_speed, 0, d_zero);
   const auto balance = [&](real d) { return section.area(d) * (r_plus - w(d)) - rating(d); };  // falls beyond d_critical
   if (!(balance(d_critical) > 0)) return {d_critical, r_plus - w(d_critical)};
-  const real d = bisect([&](real e) { return -balance(e); }, d_critical, d_zero);
+  const real d = bracketed_root([&](real e) { return -balance(e); }, d_critical, d_zero);
   return {d, r_plus - w(d)};
 }
 
@@ -87,7 +107,7 @@ State from_invariants(const Section& section, real r_plus, real r_minus, real g)
   const real target = 0.5 * (r_plus - r_minus);
   if (!(target > 0)) return {0, 0};
   const auto f = [&](real d) { return riemann_function(section, d, g) - target; };
-  const real d = bisect(f, 0, upper_bracket(f, 1.0));
+  const real d = bracketed_root(f, 0, upper_bracket(f, 1.0));
   return {d, 0.5 * (r_plus + r_minus)};
 }
 
@@ -105,7 +125,7 @@ real segment_inflow_speed(real discharge, const std::function<real(std::size_t)>
     return q - discharge;  // increasing in speed >= 0
   };
   real speed = 0;
-  if (discharge > 0) speed = bisect(delivered, 0, upper_bracket(delivered, 1.0));
+  if (discharge > 0) speed = bracketed_root(delivered, 0, upper_bracket(delivered, 1.0));
   for (std::size_t k = 0; k < samples; ++k) depth_out(k, depth_at(k, speed));
   return speed;
 }
