@@ -823,6 +823,22 @@ void RegionModel::derive_particle_state() {
   });
 }
 
+real RegionModel::pair_reach() const {
+  // Every pair term is a kernel of h_i or of the pair mean (h_i + h_j) / 2: none reaches past
+  // Kernel::support times the largest h, so the pair passes skip candidate batches beyond it.
+  // The relative margin covers the rounding of r and q inside the kernels, so no skipped lane
+  // could have had a kernel value above zero.
+  const real* h = store_.data(f_.h);
+  const real largest = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, store_.size(), 8192), real(0),
+      [&](const tbb::blocked_range<std::size_t>& range, real m) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) m = std::max(m, h[i]);
+        return m;
+      },
+      [](real a, real b) { return std::max(a, b); });
+  return Kernel::support * largest * (1 + 1e-12);
+}
+
 template <class T>
 void RegionModel::pass_wall_state() {
   // Dummy particles (Adami et al. 2012, in level form): Shepard-interpolated fluid level, depth
@@ -834,6 +850,7 @@ void RegionModel::pass_wall_state() {
   const real* corner = store_.data(f_.corner);
   real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   real *c = store_.data(f_.c), *P = store_.data(f_.P), *m = store_.data(f_.m);
+  const real reach = pair_reach();
   // Fluid state is read, dummy state written: two buffers would be cleaner, but no dummy
   // reads another dummy (the pair body masks them out), so in-place is race-free.
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
@@ -844,7 +861,7 @@ void RegionModel::pass_wall_state() {
     pi.h = T(h[i]);
     pi.region = T(region[i]);
     WallSums<T> acc;
-    for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within<T>(candidates, x, y, x[i], y[i], reach, [&](std::size_t j, const auto& lanes) {
       wall_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(h, j), load_at<T>(u, j),
                 load_at<T>(v, j),
                 load_at<T>(level, j), load_at<T>(kind, j), load_at<T>(region, j), lanes);
@@ -891,6 +908,7 @@ void RegionModel::pass_kernel_moments() {
        *gy = store_.data(f_.gy), *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore),
        *phi = store_.data(f_.phi);
   real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
+  const real reach = pair_reach();
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     if (kind[i] != fluid_kind) return;
     ParticleI<T> pi{};
@@ -903,7 +921,7 @@ void RegionModel::pass_kernel_moments() {
     pi.level = T(level[i]);
     pi.region = T(region[i]);
     MomentSums<T> acc;
-    for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within<T>(candidates, x, y, x[i], y[i], reach, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j), load_at<T>(v, j),
                   load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), lanes);
     });
@@ -1041,6 +1059,7 @@ void RegionModel::pass_rates() {
   real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
   const real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
   const real* nud = store_.data(f_.nud);
+  const real reach = pair_reach();
   const RateConstants k{config_.gravity, config_.alpha, config_.beta};
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     if (kind[i] != fluid_kind) return;
@@ -1049,7 +1068,7 @@ void RegionModel::pass_rates() {
                           T(gx[i]),    T(gy[i]),    T(one_sided[i]), T(shore[i]), T(region[i]),
                           T(Axx[i]), T(Axy[i]), T(Ayy[i]), T(nud[i])};
     RateSums<T> acc;
-    for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within<T>(candidates, x, y, x[i], y[i], reach, [&](std::size_t j, const auto& lanes) {
       rate_pair<Turbulent>(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j),
                            load_at<T>(v, j), load_at<T>(d, j), load_at<T>(h, j), load_at<T>(c, j), load_at<T>(level, j),
                            load_at<T>(zb, j), load_at<T>(Axx, j), load_at<T>(Axy, j), load_at<T>(Ayy, j),
@@ -1457,7 +1476,11 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
       const IndexRange range = grid.cell(cell);
       for (ParticleIndex j = range.begin; j < range.end; ++j) {
         if ((kind[j] != fluid_kind && !(with_buffer && kind[j] == buffer_kind)) || region_of(j) != r) continue;
-        const real w = V[j] * Kernel::value(planar_length(px - x[j], py - y[j]), 1 / h[j]);
+        // Beyond the support (with a margin for rounding) the kernel is exactly zero: skip the
+        // square root and the kernel, most of the candidates in these cells.
+        const real rx = px - x[j], ry = py - y[j], support = Kernel::support * h[j] * (1 + 1e-12);
+        if (rx * rx + ry * ry > support * support) continue;
+        const real w = V[j] * Kernel::value(planar_length(rx, ry), 1 / h[j]);
         if (w > 0) out.h_max = std::max(out.h_max, h[j]);
         out.weight += w;
         out.d += w * d[j];

@@ -52,6 +52,34 @@ inline void for_each_candidate(std::span<const IndexRange> ranges, PairBody&& pa
   }
 }
 
+/// As for_each_candidate in 2D, but a batch (or candidate) none of whose lanes lies within
+/// `reach` of (xi, yi) is skipped. The 3 x 3 cells of side 2.75 h hold about five candidates per
+/// pair inside a support of 2 h; where a pair body is exactly zero beyond `reach` (every kernel
+/// term, as in the 2D passes) the sums are bit-identical, with the far batches' work saved.
+/// The body still gets the range mask only: whether a lane is within reach is its own business.
+template <class T, class PairBody>
+inline void for_each_candidate_within(std::span<const IndexRange> ranges, const real* x, const real* y, real xi,
+                                      real yi, real reach, PairBody&& pair) {
+  constexpr std::size_t width = batch_width<T>;
+  const real reach2 = reach * reach;
+  const auto near = [&](std::size_t j, const auto& lanes) {
+    const T rx = T(xi) - load_at<T>(x, j), ry = T(yi) - load_at<T>(y, j);
+    if constexpr (std::is_same_v<T, real>) return lanes && rx * rx + ry * ry < reach2;
+    else return xsimd::any(lanes && (rx * rx + ry * ry < T(reach2)));
+  };
+  for (const IndexRange& range : ranges) {
+    std::size_t j = range.begin;
+    for (; j + width <= range.end; j += width) {
+      const auto lanes = lanes_before<T>(j, j + width);
+      if (near(j, lanes)) pair(j, lanes);
+    }
+    if (j < range.end) {
+      const auto lanes = lanes_before<T>(j, range.end);
+      if (near(j, lanes)) pair(j, lanes);
+    }
+  }
+}
+
 /// Runs cell_body(cell) for every occupied cell, in parallel over blocks of consecutive
 /// (Morton-ordered, hence compact) cells.
 template <class CellBody>

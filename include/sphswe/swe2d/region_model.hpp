@@ -229,6 +229,7 @@ class RegionModel final : public sim::Model {
   void split_thin_particles();
   void update_neighbours(real lookahead);
   void derive_particle_state();
+  real pair_reach() const;  ///< no pair term reaches further: support x the largest h
   template <class T>
   void pass_wall_state();
   template <class T>
