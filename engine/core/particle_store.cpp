@@ -1,5 +1,7 @@
 #include "sphswe/core/particle_store.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
@@ -100,8 +102,9 @@ void ParticleStore::apply_permutation(std::span<const ParticleIndex> new_to_old)
       throw std::logic_error("particle store: permutation is not a bijection onto unmarked particles");
 #endif
   // Gather each arena's fields into scratch, then swap: one read and one write per value.
+  // The fields are independent: one task each (a 2D store holds some sixty).
   auto permute_arena = [&](AlignedBuffer<real>& arena, AlignedBuffer<real>& scratch, std::size_t fields) {
-    for (std::size_t s = 0; s < fields; ++s) {
+    tbb::parallel_for(std::size_t{0}, fields, [&](std::size_t s) {
       const real* src = arena.data() + s * capacity_;
       real* dst = scratch.data() + s * capacity_;
       // Prefetch a few gathers ahead: a scattered old order otherwise stalls on each miss.
@@ -113,7 +116,7 @@ void ParticleStore::apply_permutation(std::span<const ParticleIndex> new_to_old)
         dst[k] = src[new_to_old[k]];
       }
       for (; k < new_size; ++k) dst[k] = src[new_to_old[k]];
-    }
+    });
     std::swap(arena, scratch);
   };
   permute_arena(hot_, scratch_hot_, hot_count_);
