@@ -1,5 +1,6 @@
 #include "sphswe/core/particle_store.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -102,21 +103,26 @@ void ParticleStore::apply_permutation(std::span<const ParticleIndex> new_to_old)
       throw std::logic_error("particle store: permutation is not a bijection onto unmarked particles");
 #endif
   // Gather each arena's fields into scratch, then swap: one read and one write per value.
-  // The fields are independent: one task each (a 2D store holds some sixty).
+  auto permute_field = [&](const real* src, real* dst) {
+    // Prefetch a few gathers ahead: a scattered old order otherwise stalls on each miss.
+    constexpr std::size_t ahead = 64;
+    const std::size_t prefetched = new_size > ahead ? new_size - ahead : 0;
+    std::size_t k = 0;
+    for (; k < prefetched; ++k) {
+      __builtin_prefetch(src + new_to_old[k + ahead]);
+      dst[k] = src[new_to_old[k]];
+    }
+    for (; k < new_size; ++k) dst[k] = src[new_to_old[k]];
+  };
+  // The fields are independent: tasks of whole fields (a 2D store holds some sixty), each task
+  // at least some 16k values, so a small store (a reach of a few hundred particles) stays serial.
+  const std::size_t fields_per_task = std::max<std::size_t>(1, (std::size_t{1} << 14) / std::max<std::size_t>(new_size, 1));
   auto permute_arena = [&](AlignedBuffer<real>& arena, AlignedBuffer<real>& scratch, std::size_t fields) {
-    tbb::parallel_for(std::size_t{0}, fields, [&](std::size_t s) {
-      const real* src = arena.data() + s * capacity_;
-      real* dst = scratch.data() + s * capacity_;
-      // Prefetch a few gathers ahead: a scattered old order otherwise stalls on each miss.
-      constexpr std::size_t ahead = 64;
-      const std::size_t prefetched = new_size > ahead ? new_size - ahead : 0;
-      std::size_t k = 0;
-      for (; k < prefetched; ++k) {
-        __builtin_prefetch(src + new_to_old[k + ahead]);
-        dst[k] = src[new_to_old[k]];
-      }
-      for (; k < new_size; ++k) dst[k] = src[new_to_old[k]];
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, fields, fields_per_task),
+                      [&](const tbb::blocked_range<std::size_t>& block) {
+                        for (std::size_t f = block.begin(); f != block.end(); ++f)
+                          permute_field(arena.data() + f * capacity_, scratch.data() + f * capacity_);
+                      });
     std::swap(arena, scratch);
   };
   permute_arena(hot_, scratch_hot_, hot_count_);
