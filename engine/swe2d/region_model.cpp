@@ -823,11 +823,18 @@ void RegionModel::derive_particle_state() {
   });
 }
 
+namespace {
+
+/// How far a kernel of smoothing length h reaches, a hair past its support: the margin covers
+/// the rounding of r and q inside the kernels, so nothing skipped beyond it could have had a
+/// kernel value above zero (the pair passes' and the samples' skips are bit-identical).
+inline real kernel_reach(real h) noexcept { return Kernel::support * h * (1 + 1e-12); }
+
+}  // namespace
+
 real RegionModel::pair_reach() const {
   // Every pair term is a kernel of h_i or of the pair mean (h_i + h_j) / 2: none reaches past
-  // Kernel::support times the largest h, so the pair passes skip candidate batches beyond it.
-  // The relative margin covers the rounding of r and q inside the kernels, so no skipped lane
-  // could have had a kernel value above zero.
+  // the largest h's kernel, so the pair passes skip candidate batches beyond it.
   const real* h = store_.data(f_.h);
   const real largest = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, store_.size(), 8192), real(0),
@@ -836,11 +843,11 @@ real RegionModel::pair_reach() const {
         return m;
       },
       [](real a, real b) { return std::max(a, b); });
-  return Kernel::support * largest * (1 + 1e-12);
+  return kernel_reach(largest);
 }
 
 template <class T>
-void RegionModel::pass_wall_state() {
+void RegionModel::pass_wall_state(real reach) {
   // Dummy particles (Adami et al. 2012, in level form): Shepard-interpolated fluid level, depth
   // down to the dummy's own bed, mirrored velocity.
   const real g = config_.gravity;
@@ -850,7 +857,6 @@ void RegionModel::pass_wall_state() {
   const real* corner = store_.data(f_.corner);
   real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   real *c = store_.data(f_.c), *P = store_.data(f_.P), *m = store_.data(f_.m);
-  const real reach = pair_reach();
   // Fluid state is read, dummy state written: two buffers would be cleaner, but no dummy
   // reads another dummy (the pair body masks them out), so in-place is race-free.
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
@@ -899,7 +905,7 @@ void RegionModel::pass_wall_state() {
 }
 
 template <class T>
-void RegionModel::pass_kernel_moments() {
+void RegionModel::pass_kernel_moments(real reach) {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   const real *kind = store_.data(f_.kind), *region = store_.data(f_.region), *c = store_.data(f_.c);
@@ -908,7 +914,6 @@ void RegionModel::pass_kernel_moments() {
        *gy = store_.data(f_.gy), *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore),
        *phi = store_.data(f_.phi);
   real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
-  const real reach = pair_reach();
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     if (kind[i] != fluid_kind) return;
     ParticleI<T> pi{};
@@ -1048,7 +1053,7 @@ void RegionModel::set_eddy_viscosity() {
 }
 
 template <class T, bool Turbulent>
-void RegionModel::pass_rates() {
+void RegionModel::pass_rates(real reach) {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   const real *kind = store_.data(f_.kind), *region = store_.data(f_.region), *c = store_.data(f_.c);
@@ -1059,7 +1064,6 @@ void RegionModel::pass_rates() {
   real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
   const real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
   const real* nud = store_.data(f_.nud);
-  const real reach = pair_reach();
   const RateConstants k{config_.gravity, config_.alpha, config_.beta};
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     if (kind[i] != fluid_kind) return;
@@ -1152,24 +1156,26 @@ void RegionModel::summation_depth() {
 }
 
 void RegionModel::compute_pair_passes() {
-  if (config_.simd) pass_kernel_moments<real_batch>();
-  else pass_kernel_moments<real>();
+  // Neither the ghosts' refresh nor the eddy viscosity changes h between the two passes.
+  const real reach = pair_reach();
+  if (config_.simd) pass_kernel_moments<real_batch>(reach);
+  else pass_kernel_moments<real>(reach);
   if (has_mirror_) refresh_mirror_ghosts(true);
   if (config_.turbulent()) {
     set_eddy_viscosity();
-    if (config_.simd) pass_rates<real_batch, true>();
-    else pass_rates<real, true>();
+    if (config_.simd) pass_rates<real_batch, true>(reach);
+    else pass_rates<real, true>(reach);
   } else {
-    if (config_.simd) pass_rates<real_batch, false>();
-    else pass_rates<real, false>();
+    if (config_.simd) pass_rates<real_batch, false>(reach);
+    else pass_rates<real, false>(reach);
   }
   if (has_repellent_) pass_repellent_walls();
 }
 
 void RegionModel::compute_rates() {
   derive_particle_state();
-  if (config_.simd) pass_wall_state<real_batch>();
-  else pass_wall_state<real>();
+  if (config_.simd) pass_wall_state<real_batch>(pair_reach());
+  else pass_wall_state<real>(pair_reach());
   if (has_mirror_) refresh_mirror_ghosts(false);
   if (config_.depth_by_summation) {
     summation_depth();
@@ -1476,9 +1482,9 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
       const IndexRange range = grid.cell(cell);
       for (ParticleIndex j = range.begin; j < range.end; ++j) {
         if ((kind[j] != fluid_kind && !(with_buffer && kind[j] == buffer_kind)) || region_of(j) != r) continue;
-        // Beyond the support (with a margin for rounding) the kernel is exactly zero: skip the
-        // square root and the kernel, most of the candidates in these cells.
-        const real rx = px - x[j], ry = py - y[j], support = Kernel::support * h[j] * (1 + 1e-12);
+        // Beyond its reach the kernel is exactly zero: skip the square root and the kernel, most
+        // of the candidates in these cells.
+        const real rx = px - x[j], ry = py - y[j], support = kernel_reach(h[j]);
         if (rx * rx + ry * ry > support * support) continue;
         const real w = V[j] * Kernel::value(planar_length(rx, ry), 1 / h[j]);
         if (w > 0) out.h_max = std::max(out.h_max, h[j]);

@@ -13,29 +13,13 @@
 #include "sphswe/neighbour/neighbour_search.hpp"
 #include "sphswe/neighbour/traversal.hpp"
 #include "sphswe/sph/kernel_sum.hpp"
+#include "support/point_store.hpp"
 
 using namespace sphswe;
 
 namespace {
 
-struct Scene {
-  ParticleStore store;
-  FieldId x, y, h, m;
-  explicit Scene(int dim)
-      : store(dim == 2 ? "particles2d" : "particles1d", [] {
-          FieldRegistry r;
-          r.add({"x", "m", "x", FieldAccess::hot, 1e30});
-          r.add({"y", "m", "y", FieldAccess::hot, 1e30});
-          r.add({"h", "m", "smoothing length", FieldAccess::hot, 1});
-          r.add({"m", "m^3", "weight", FieldAccess::hot, 0});
-          return r;
-        }()) {
-    x = store.registry().require("x");
-    y = store.registry().require("y");
-    h = store.registry().require("h");
-    m = store.registry().require("m");
-  }
-};
+using Scene = testing::PointStore;
 
 void fill_random(Scene& s, int dim, std::size_t n, std::uint64_t seed) {
   std::mt19937_64 rng(seed);

@@ -11,6 +11,7 @@
 #include "sphswe/neighbour/neighbour_search.hpp"
 #include "sphswe/neighbour/traversal.hpp"
 #include "sphswe/sph/wendland_kernel.hpp"
+#include "support/point_store.hpp"
 
 using namespace sphswe;
 
@@ -18,21 +19,9 @@ namespace {
 
 using Kernel = WendlandC2<2>;
 
-struct Lattice {
-  ParticleStore store;
-  FieldId x, y, h;
-  Lattice()
-      : store("particles2d", [] {
-          FieldRegistry r;
-          r.add({"x", "m", "x", FieldAccess::hot, 1e30});
-          r.add({"y", "m", "y", FieldAccess::hot, 1e30});
-          r.add({"h", "m", "smoothing length", FieldAccess::hot, 1});
-          return r;
-        }()) {
-    x = store.registry().require("x");
-    y = store.registry().require("y");
-    h = store.registry().require("h");
-    // A jittered 40 x 40 lattice, spacing 1, h = 1.3 (about 21 pairs a particle, as in a run).
+/// A jittered 40 x 40 lattice, spacing 1, h = 1.3 (about 21 pairs a particle, as in a run).
+struct Lattice : testing::PointStore {
+  Lattice() : PointStore(2) {
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<real> jitter(-0.2, 0.2);
     store.append(1600);

@@ -60,24 +60,14 @@ inline void for_each_candidate(std::span<const IndexRange> ranges, PairBody&& pa
 template <class T, class PairBody>
 inline void for_each_candidate_within(std::span<const IndexRange> ranges, const real* x, const real* y, real xi,
                                       real yi, real reach, PairBody&& pair) {
-  constexpr std::size_t width = batch_width<T>;
   const real reach2 = reach * reach;
-  const auto near = [&](std::size_t j, const auto& lanes) {
+  for_each_candidate<T>(ranges, [&](std::size_t j, const auto& lanes) {
     const T rx = T(xi) - load_at<T>(x, j), ry = T(yi) - load_at<T>(y, j);
-    if constexpr (std::is_same_v<T, real>) return lanes && rx * rx + ry * ry < reach2;
-    else return xsimd::any(lanes && (rx * rx + ry * ry < T(reach2)));
-  };
-  for (const IndexRange& range : ranges) {
-    std::size_t j = range.begin;
-    for (; j + width <= range.end; j += width) {
-      const auto lanes = lanes_before<T>(j, j + width);
-      if (near(j, lanes)) pair(j, lanes);
-    }
-    if (j < range.end) {
-      const auto lanes = lanes_before<T>(j, range.end);
-      if (near(j, lanes)) pair(j, lanes);
-    }
-  }
+    bool near;
+    if constexpr (std::is_same_v<T, real>) near = lanes && rx * rx + ry * ry < reach2;
+    else near = xsimd::any(lanes && (rx * rx + ry * ry < T(reach2)));
+    if (near) pair(j, lanes);
+  });
 }
 
 /// Runs cell_body(cell) for every occupied cell, in parallel over blocks of consecutive

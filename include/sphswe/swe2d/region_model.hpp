@@ -230,12 +230,14 @@ class RegionModel final : public sim::Model {
   void update_neighbours(real lookahead);
   void derive_particle_state();
   real pair_reach() const;  ///< no pair term reaches further: support x the largest h
+  // The pair passes skip candidate batches beyond `reach` (pair_reach, taken once for the passes
+  // of one h).
   template <class T>
-  void pass_wall_state();
+  void pass_wall_state(real reach);
   template <class T>
-  void pass_kernel_moments();
+  void pass_kernel_moments(real reach);
   template <class T, bool Turbulent>
-  void pass_rates();
+  void pass_rates(real reach);
   void set_eddy_viscosity();
   void regenerate_mirror_ghosts(real range);
   void remap_ghost_parents();
