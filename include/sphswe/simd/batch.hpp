@@ -35,6 +35,17 @@ inline real_batch select(const real_batch_bool& condition, const real_batch& if_
   return xsimd::select(condition, if_true, if_false);
 }
 
+/// The lanes of a mask as bits, lane k in bit k (a scalar mask: bit 0).
+inline unsigned lane_bits(bool mask) noexcept { return mask ? 1u : 0u; }
+inline unsigned lane_bits(const real_batch_bool& mask) noexcept {
+  static_assert(real_batch::size <= 32);
+  alignas(simd_arch::alignment()) bool lanes[real_batch::size];
+  mask.store_aligned(lanes);
+  unsigned bits = 0;
+  for (std::size_t k = 0; k < real_batch::size; ++k) bits |= static_cast<unsigned>(lanes[k]) << k;
+  return bits;
+}
+
 /// Sum of the lanes of an accumulator (the value itself for a scalar).
 inline real horizontal_sum(real v) noexcept { return v; }
 inline real horizontal_sum(const real_batch& v) noexcept { return xsimd::hadd(v); }
