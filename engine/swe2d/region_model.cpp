@@ -1491,7 +1491,8 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
       const IndexRange range = grid.cell(cell);
       for_each_candidate<T>(std::span<const IndexRange>(&range, 1), [&](std::size_t j0, const auto& lanes) {
         const T kind_j = load_at<T>(kind, j0);
-        const auto water = kind_j == T(fluid_kind) || (T(with_buffer ? buffer_kind : fluid_kind) == kind_j);
+        const T also_water(with_buffer ? buffer_kind : fluid_kind);  // the buffers' water, if asked for
+        const auto water = kind_j == T(fluid_kind) || kind_j == also_water;
         const T rx_b = px_b - load_at<T>(x, j0), ry_b = py_b - load_at<T>(y, j0);
         const T support_b = kernel_reach(load_at<T>(h, j0));
         const auto kept = lanes && water && load_at<T>(region, j0) == region_b &&
@@ -1499,7 +1500,9 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
         for (unsigned bits = lane_bits(kept); bits != 0; bits &= bits - 1) {
           const std::size_t j = j0 + static_cast<std::size_t>(__builtin_ctz(bits));
           // The batch test again in scalar: the same expressions as the kernel's argument, so
-          // r comes out rounded as it always did (the compiler may fuse either into an FMA).
+          // r comes out rounded as it always did (the compiler may fuse either into an FMA). A
+          // lane the two tests judge differently lies at the reach's rounding edge, where the
+          // kernel is exactly zero.
           const real rx = px - x[j], ry = py - y[j], support_j = kernel_reach(h[j]);
           if (rx * rx + ry * ry > support_j * support_j) continue;
           const real w = V[j] * Kernel::value(planar_length(rx, ry), 1 / h[j]);
