@@ -54,10 +54,23 @@ def profile_paths(out, name, t_from, t_to):
     return chosen
 
 
+def in_reach(out, name):
+    """Whether the run has this section in a 1D reach: a gauge of that name instead of profiles
+    (coupled.toml: two widths downstream lies in the 1D lead-out)."""
+    probes = pathlib.Path(out) / "probes"
+    return not any(probes.glob(f"profile_{name}_t*.csv")) and (probes / f"gauge_{name}.csv").exists()
+
+
 def section(out, name, t_from, t_to):
     """Distance from the inner wall / B, streamwise velocity, level, depth along one section,
     averaged over the profiles written in [t_from, t_to] (the flow is steady; the particles'
-    noise is not, and the measurements it is compared with are time averages too)."""
+    noise is not, and the measurements it is compared with are time averages too). A section in
+    a 1D reach is its gauge's mean over the same window, one value across the width."""
+    if in_reach(out, name):
+        g = read_profile(pathlib.Path(out) / "probes" / f"gauge_{name}.csv")
+        window = (g["time"] >= t_from - 1e-6) & (g["time"] <= t_to + 1e-6)
+        eta = np.linspace(0, 1, 81)
+        return tuple(np.full_like(eta, float(np.mean(g[k][window]))) if k else eta for k in (None, "u", "level", "d"))
     profiles = [read_profile(p) for p in profile_paths(out, name, t_from, t_to)]
     p = {k: np.mean([q[k] for q in profiles], axis=0) for k in profiles[0]}
     x, y = p["x"], p["y"]
@@ -116,7 +129,9 @@ def main():
             axes[0, j].plot(eta, us, label=label, **styles[label])
             axes[1, j].plot(eta, 1000 * level, label=label, **styles[label])
         axes[0, j].axhline(Q / (WIDTH * DEPTH), color="grey", lw=0.8, ls=":", label="Q / (B d)")
-        axes[0, j].set_title(LABELS[s])
+        in_1d = [label for label, out in runs if in_reach(out, s)]
+        axes[0, j].set_title(LABELS[s] + "".join(f"\n({label}: 1D reach, section mean)" for label in in_1d),
+                             fontsize=10 if in_1d else None)
         axes[1, j].set_xlabel("(r - r_inner) / B  [-]" if s.startswith("deg") else "distance from inner wall / B  [-]")
     axes[0, 0].set_ylabel("streamwise depth-averaged velocity [m/s]")
     axes[1, 0].set_ylabel("water level [mm]")
@@ -187,6 +202,7 @@ def main():
         lines += ["| section | mean U, 2D [m/s] | max \\|U_coupled - U_2D\\| / mean U | rms / mean U | "
                   "noise floor: 2D's two half windows, max / rms | max \\|level difference\\| / depth |",
                   "|---|---|---|---|---|---|"]
+        reach_sections = []
         middle = 0.5 * (args.t_from + args.t_to)
         for s in SECTIONS:
             eta, u2, l2, d2 = data["2D"][s]
@@ -202,10 +218,21 @@ def main():
             _, ua, _, _ = section(args.out_2d, s, args.t_from, middle - 1e-3)
             _, ub, _, _ = section(args.out_2d, s, middle + 1e-3, args.t_to)
             halves = np.abs(ua - ub)[inside]
+            if in_reach(args.out_coupled, s):
+                # One velocity and one level across: the section means are what a reach carries.
+                reach_sections.append(
+                    f"- {LABELS[s]} lies in the coupled run's 1D reach: its mean velocity {uc[0]:.4f} m/s against "
+                    f"the 2D run's section mean {mean_u:.4f} m/s ({100 * (uc[0] / mean_u - 1):+.2f} %), level "
+                    f"{100 * (lc[0] - np.mean(l2[inside])) / np.mean(d2[inside]):+.2f} % of the depth from its mean; "
+                    f"the 2D run's own spread across it, max |U - mean U| / mean U: "
+                    f"{100 * np.max(np.abs(u2[inside] - mean_u)) / mean_u:.1f} %.")
+                continue
             lines.append(f"| {LABELS[s]} | {mean_u:.4f} | {100 * diff.max() / mean_u:.2f} % | "
                          f"{100 * math.sqrt(np.mean(diff ** 2)) / mean_u:.2f} % | "
                          f"{100 * halves.max() / mean_u:.1f} / {100 * math.sqrt(np.mean(halves ** 2)) / mean_u:.1f} % | "
                          f"{100 * np.max(np.abs(lcc - l2)[inside] / d2[inside]):.2f} % |")
+    if args.out_coupled and reach_sections:
+        lines += [""] + reach_sections
     for label, out in runs:
         t, volume, closure = read_ledger(out)
         lines.append(f"\n{label}: worst |ledger closure| {np.max(np.abs(closure)):.2e} of the volume; "
