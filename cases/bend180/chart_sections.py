@@ -70,7 +70,8 @@ def section(out, name, t_from, t_to):
         g = read_profile(pathlib.Path(out) / "probes" / f"gauge_{name}.csv")
         window = (g["time"] >= t_from - 1e-6) & (g["time"] <= t_to + 1e-6)
         eta = np.linspace(0, 1, 81)
-        return tuple(np.full_like(eta, float(np.mean(g[k][window]))) if k else eta for k in (None, "u", "level", "d"))
+        across = lambda column: np.full_like(eta, float(np.mean(g[column][window])))
+        return eta, across("u"), across("level"), across("d")
     profiles = [read_profile(p) for p in profile_paths(out, name, t_from, t_to)]
     p = {k: np.mean([q[k] for q in profiles], axis=0) for k in profiles[0]}
     x, y = p["x"], p["y"]

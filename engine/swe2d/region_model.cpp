@@ -1156,9 +1156,10 @@ void RegionModel::summation_depth() {
     if (kind[i] == fluid_kind) d[i] = depth[i];
 }
 
-void RegionModel::compute_pair_passes() {
+void RegionModel::compute_pair_passes() { compute_pair_passes(pair_reach()); }
+
+void RegionModel::compute_pair_passes(real reach) {
   // Neither the ghosts' refresh nor the eddy viscosity changes h between the two passes.
-  const real reach = pair_reach();
   if (config_.simd) pass_kernel_moments<real_batch>(reach);
   else pass_kernel_moments<real>(reach);
   if (has_mirror_) refresh_mirror_ghosts(true);
@@ -1175,15 +1176,19 @@ void RegionModel::compute_pair_passes() {
 
 void RegionModel::compute_rates() {
   derive_particle_state();
-  if (config_.simd) pass_wall_state<real_batch>(pair_reach());
-  else pass_wall_state<real>(pair_reach());
+  // One reach for every pair pass of this evaluation: the mirror ghosts' refresh gives them
+  // their parents' h, already in the store, so only summation's new h asks for it again.
+  real reach = pair_reach();
+  if (config_.simd) pass_wall_state<real_batch>(reach);
+  else pass_wall_state<real>(reach);
   if (has_mirror_) refresh_mirror_ghosts(false);
   if (config_.depth_by_summation) {
     summation_depth();
     derive_particle_state();
     if (has_mirror_) refresh_mirror_ghosts(false);
+    reach = pair_reach();
   }
-  compute_pair_passes();
+  compute_pair_passes(reach);
 }
 
 void RegionModel::initialise() {
@@ -1482,6 +1487,7 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
   // samples, took 27 % less (cases/bend180 coupled, stage clocks).
   using T = real_batch;
   const T px_b(px), py_b(py), region_b(static_cast<real>(r));
+  const T also_water(with_buffer ? buffer_kind : fluid_kind);  // the buffers' water, if asked for
   for (std::int64_t cy = cy_lo; cy <= cy_hi; ++cy)
     for (std::int64_t cx = cx_lo; cx <= cx_hi; ++cx) {
       const std::uint64_t key = grid.key_of_cell(cx, cy);
@@ -1491,7 +1497,6 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
       const IndexRange range = grid.cell(cell);
       for_each_candidate<T>(std::span<const IndexRange>(&range, 1), [&](std::size_t j0, const auto& lanes) {
         const T kind_j = load_at<T>(kind, j0);
-        const T also_water(with_buffer ? buffer_kind : fluid_kind);  // the buffers' water, if asked for
         const auto water = kind_j == T(fluid_kind) || kind_j == also_water;
         const T rx_b = px_b - load_at<T>(x, j0), ry_b = py_b - load_at<T>(y, j0);
         const T support_b = kernel_reach(load_at<T>(h, j0));

@@ -231,7 +231,8 @@ class RegionModel final : public sim::Model {
   void derive_particle_state();
   real pair_reach() const;  ///< no pair term reaches further: support x the largest h
   // The pair passes skip candidate batches beyond `reach` (pair_reach, taken once for the passes
-  // of one h).
+  // of one h: compute_rates).
+  void compute_pair_passes(real reach);
   template <class T>
   void pass_wall_state(real reach);
   template <class T>
