@@ -41,13 +41,29 @@ static void BM_step_1d(benchmark::State& state) {
   const auto particles = static_cast<std::size_t>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-  auto model = make_reach(particles);
-  model->initialise();
-  for (int k = 0; k < 5; ++k) model->step(model->stable_dt(0.8));  // the wave is under way
+  // The wave under way, and started again every 200 steps (untimed): the cost of a step
+  // follows the state (a rarefaction stretches h, and the cells with it), so without the
+  // restart the figure depended on how many iterations the benchmark chose to run.
+  constexpr int steps_per_start = 200;
+  auto start = [&] {
+    auto fresh = make_reach(particles);
+    fresh->initialise();
+    for (int k = 0; k < 5; ++k) fresh->step(fresh->stable_dt(0.8));
+    return fresh;
+  };
+  auto model = start();
+  int steps_since_start = 0;
   std::size_t particle_steps = 0;
   for (auto _ : state) {
+    if (steps_since_start == steps_per_start) {
+      state.PauseTiming();
+      model = start();
+      steps_since_start = 0;
+      state.ResumeTiming();
+    }
     model->step(model->stable_dt(0.8));
     particle_steps += model->store().size();
+    ++steps_since_start;
   }
   state.counters["particle-steps/s"] = benchmark::Counter(static_cast<double>(particle_steps), benchmark::Counter::kIsRate);
   state.counters["ns/particle-step"] = benchmark::Counter(static_cast<double>(particle_steps) * 1e-9,

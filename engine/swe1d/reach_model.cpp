@@ -289,14 +289,22 @@ IndexRange ReachModel::wall_zone(std::size_t r, bool upstream) const noexcept {
 
 template <class PairBody>
 void ReachModel::for_each_wall_pair(PairBody&& body) const {
-  // Every particle near a wall with the mirror image of every particle near that wall.
+  // Every particle near a wall with the mirror image of every particle near that wall whose
+  // image lies within the larger of the two supports: every pair body is a kernel of h_i, h_j
+  // or their mean, zero beyond that, so the skipped pairs would add exact zeros. (The zone is
+  // two cells wide, and cells are sized by the largest h anywhere: after a rarefaction has
+  // stretched some particles it held tens of particles, and its all-pairs loop was a third of
+  // a closed reach's step.)
+  const real* sg = store_.data(f_.sg);
+  const real* h = store_.data(f_.h);
   for (std::size_t r = 0; r < reaches_.size(); ++r)
     for (bool upstream : {true, false}) {
       if (!is_wall(r, upstream)) continue;
       const IndexRange zone = wall_zone(r, upstream);
       const real wall = wall_position(r, upstream);
       for (ParticleIndex i = zone.begin; i < zone.end; ++i)
-        for (ParticleIndex j = zone.begin; j < zone.end; ++j) body(i, j, wall);
+        for (ParticleIndex j = zone.begin; j < zone.end; ++j)
+          if (std::abs(sg[i] + sg[j] - 2 * wall) < Kernel::support * std::max(h[i], h[j])) body(i, j, wall);
     }
 }
 
