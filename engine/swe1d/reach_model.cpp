@@ -496,10 +496,32 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, cons
 
 }  // namespace
 
-/// Buffers the passes reuse from step to step (wall-ghost sums per particle).
+namespace {
+
+/// Wall-ghost sums per particle, reused from pass to pass. Only particles near a wall get any:
+/// a pass zeroes the entries the previous one wrote rather than the whole store's (that memset,
+/// twice a rates evaluation, was 5 % of a long reach's step).
+template <class Sums>
+struct GhostSums {
+  std::vector<Sums> sums;
+  std::vector<ParticleIndex> written;
+  void start(std::size_t particles) {
+    for (ParticleIndex i : written) sums[i] = Sums{};
+    written.clear();
+    if (sums.size() < particles) sums.resize(particles);
+  }
+  Sums& write(ParticleIndex i) {
+    written.push_back(i);
+    return sums[i];
+  }
+  const Sums& operator[](std::size_t i) const noexcept { return sums[i]; }
+};
+
+}  // namespace
+
 struct ReachModel::Scratch {
-  std::vector<MomentSums<real>> ghost_moments;
-  std::vector<RateSums<real>> ghost_rates;
+  GhostSums<MomentSums<real>> ghost_moments;
+  GhostSums<RateSums<real>> ghost_rates;
 };
 
 ReachModel::~ReachModel() = default;
@@ -514,19 +536,19 @@ void ReachModel::pass_kernel_moments() {
   const real* c = store_.data(f_.c);
   const real* level = store_.data(f_.level);
   const real g = config_.gravity;
-  std::vector<MomentSums<real>>& ghost = scratch_->ghost_moments;  // reused: no allocation per pass
-  ghost.assign(store_.size(), MomentSums<real>{});
+  GhostSums<MomentSums<real>>& ghost = scratch_->ghost_moments;
+  ghost.start(store_.size());
   // Mirror ghosts at walls (scalar: only a few particles).
   for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
     const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1, 0, 0, 0};
-    moment_pair(ghost[i], pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], level[j], true);
+    moment_pair(ghost.write(i), pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], level[j], true);
   });
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     using T = real_batch;
     const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(level[i]),
                           T(0),     T(0),    T(0),    T(0),    T(1),    T(1),        T(0),  T(0), T(0)};
     MomentSums<T> acc;
-    for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within_1d<T>(candidates, sg, h, sg[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
                   load_at<T>(level, j), lanes);
     });
@@ -633,18 +655,18 @@ void ReachModel::pass_rates() {
                         T(zb[i]), T(P[i]), T(phi[i]), T(B[i]), T(inv_l[i]), T(inv_lbar[i]), T(grad_level[i]),
                         T(one_sided[i]), T(shore[i])};
   };
-  std::vector<RateSums<real>>& ghost = scratch_->ghost_rates;
-  ghost.assign(store_.size(), RateSums<real>{});
+  GhostSums<RateSums<real>>& ghost = scratch_->ghost_rates;
+  ghost.start(store_.size());
   for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
     // A mirrored ghost's surface slope is mirrored too.
-    rate_pair(ghost[i], particle_i(real{}, i), 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j],
+    rate_pair(ghost.write(i), particle_i(real{}, i), 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j],
               B[j], inv_lbar[j], -grad_level[j], one_sided[j], shore[j], g, alpha, beta, true);
   });
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     using T = real_batch;
     const ParticleI<T> pi = particle_i(T{}, i);
     RateSums<T> acc;
-    for_each_candidate<T>(candidates, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within_1d<T>(candidates, sg, h, sg[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       rate_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
                 load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(P, j),
                 load_at<T>(B, j), load_at<T>(inv_lbar, j), load_at<T>(grad_level, j), load_at<T>(one_sided, j),

@@ -1,7 +1,8 @@
 // neighbour/traversal.hpp: for_each_candidate_within skips only candidate batches with no lane
 // within reach, so a kernel sum over it equals the full traversal's bit for bit (scalar and
 // SIMD), while it visits fewer batches; with a reach below the support it loses pairs (the
-// check can fail).
+// check can fail). for_each_candidate_within_1d trims each range to the candidates within
+// reach of the pair's larger h: the same sums to round-off in fewer batches.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -86,4 +87,79 @@ void check_within(const char* what) {
 TEST_CASE("for_each_candidate_within: the same sums as the full traversal, fewer batches") {
   check_within<real>("scalar");
   check_within<real_batch>("SIMD");
+}
+
+namespace {
+
+/// A jittered 1D row, spacing 1, h = 1.3 except a stretched stretch (h up to 3.5) that sizes
+/// the cells for everyone, as a rarefaction does in a reach.
+struct Row : testing::PointStore {
+  Row() : PointStore(1) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<real> jitter(-0.2, 0.2);
+    store.append(400);
+    for (std::size_t k = 0; k < 400; ++k) {
+      store.data(x)[k] = static_cast<real>(k) + jitter(rng);
+      store.data(y)[k] = 0;
+      store.data(h)[k] = k >= 200 && k < 220 ? 1.3 + 0.1 * static_cast<real>(k - 200) : 1.3;
+    }
+  }
+};
+
+using Kernel1 = WendlandC2<1>;
+
+/// Sum over j of W(r_ij, (h_i + h_j) / 2) per i, and the batches the pair body saw.
+template <class T>
+std::pair<std::vector<real>, std::size_t> row_sums(const Row& s, const NeighbourSearch& search, real support) {
+  const real *x = s.store.data(s.x), *h = s.store.data(s.h);
+  std::vector<real> sums(s.store.size(), 0);
+  std::size_t batches = 0;
+  const CellGrid& grid = search.grid();
+  for (std::size_t c = 0; c < grid.cell_count(); ++c) {
+    const IndexRange own = grid.cell(c);
+    for (ParticleIndex i = own.begin; i != own.end; ++i) {
+      T acc(0);
+      const auto body = [&](std::size_t j, const auto& lanes) {
+        ++batches;
+        const T w = Kernel1::value(xsimd::abs(T(x[i]) - load_at<T>(x, j)), T(2) / (T(h[i]) + load_at<T>(h, j)));
+        if constexpr (std::is_same_v<T, real>) acc += lanes ? w : real(0);
+        else acc += xsimd::select(lanes, w, T(0));
+      };
+      if (support > 0) for_each_candidate_within_1d<T>(grid.neighbour_ranges(c), x, h, x[i], h[i], support, body);
+      else for_each_candidate<T>(grid.neighbour_ranges(c), body);
+      if constexpr (std::is_same_v<T, real>) sums[i] = acc;
+      else sums[i] = horizontal_sum(acc);
+    }
+  }
+  return {sums, batches};
+}
+
+template <class T>
+void check_within_1d(const char* what, real tolerance) {
+  Row s;
+  NeighbourSearch search(1, SortPolicy{});
+  search.update(s.store, s.x, s.x, s.h, 0, 3.2);
+  const auto [full, all_batches] = row_sums<T>(s, search, 0);
+  const auto [trimmed, trimmed_batches] = row_sums<T>(s, search, Kernel1::support);
+  real worst = 0;
+  for (std::size_t i = 0; i < full.size(); ++i) worst = std::max(worst, std::abs(trimmed[i] - full[i]) / full[i]);
+  std::printf("1D traversal trimmed to the pair's support (%s): %zu of %zu batches visited, largest relative "
+              "difference %.2e\n",
+              what, trimmed_batches, all_batches, worst);
+  CHECK(worst <= tolerance);
+  CHECK(trimmed_batches < all_batches);
+  // Trimmed to a reach short of the support, pairs are lost (the check above can fail).
+  const auto [short_sums, short_batches] = row_sums<T>(s, search, 0.6 * Kernel1::support);
+  real lost = 0;
+  for (std::size_t i = 0; i < full.size(); ++i) lost = std::max(lost, std::abs(short_sums[i] - full[i]) / full[i]);
+  CHECK(lost > 1e-3);
+}
+
+}  // namespace
+
+TEST_CASE("for_each_candidate_within_1d: the full traversal's sums in fewer batches") {
+  // Scalar: the same terms in the same order (only zeros at the ends skipped), but the two
+  // inlined bodies may be contracted into FMAs differently: an ulp or two.
+  check_within_1d<real>("scalar", 1e-15);
+  check_within_1d<real_batch>("SIMD", 1e-14);
 }
