@@ -833,22 +833,8 @@ inline T kernel_reach(const T& h) noexcept { return T(Kernel::support) * h * T(1
 
 }  // namespace
 
-real RegionModel::pair_reach() const {
-  // Every pair term is a kernel of h_i or of the pair mean (h_i + h_j) / 2: none reaches past
-  // the largest h's kernel, so the pair passes skip candidate batches beyond it.
-  const real* h = store_.data(f_.h);
-  const real largest = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, store_.size(), 8192), real(0),
-      [&](const tbb::blocked_range<std::size_t>& range, real m) {
-        for (std::size_t i = range.begin(); i != range.end(); ++i) m = std::max(m, h[i]);
-        return m;
-      },
-      [](real a, real b) { return std::max(a, b); });
-  return kernel_reach(largest);
-}
-
 template <class T>
-void RegionModel::pass_wall_state(real reach) {
+void RegionModel::pass_wall_state() {
   // Dummy particles (Adami et al. 2012, in level form): Shepard-interpolated fluid level, depth
   // down to the dummy's own bed, mirrored velocity.
   const real g = config_.gravity;
@@ -868,7 +854,7 @@ void RegionModel::pass_wall_state(real reach) {
     pi.h = T(h[i]);
     pi.region = T(region[i]);
     WallSums<T> acc;
-    for_each_candidate_within<T>(candidates, x, y, x[i], y[i], reach, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within_pair<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       wall_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(h, j), load_at<T>(u, j),
                 load_at<T>(v, j),
                 load_at<T>(level, j), load_at<T>(kind, j), load_at<T>(region, j), lanes);
@@ -906,7 +892,7 @@ void RegionModel::pass_wall_state(real reach) {
 }
 
 template <class T>
-void RegionModel::pass_kernel_moments(real reach) {
+void RegionModel::pass_kernel_moments() {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   const real *kind = store_.data(f_.kind), *region = store_.data(f_.region), *c = store_.data(f_.c);
@@ -927,7 +913,7 @@ void RegionModel::pass_kernel_moments(real reach) {
     pi.level = T(level[i]);
     pi.region = T(region[i]);
     MomentSums<T> acc;
-    for_each_candidate_within<T>(candidates, x, y, x[i], y[i], reach, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within_pair<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j), load_at<T>(v, j),
                   load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), lanes);
     });
@@ -1054,7 +1040,7 @@ void RegionModel::set_eddy_viscosity() {
 }
 
 template <class T, bool Turbulent>
-void RegionModel::pass_rates(real reach) {
+void RegionModel::pass_rates() {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   const real *kind = store_.data(f_.kind), *region = store_.data(f_.region), *c = store_.data(f_.c);
@@ -1073,7 +1059,7 @@ void RegionModel::pass_rates(real reach) {
                           T(gx[i]),    T(gy[i]),    T(one_sided[i]), T(shore[i]), T(region[i]),
                           T(Axx[i]), T(Axy[i]), T(Ayy[i]), T(nud[i])};
     RateSums<T> acc;
-    for_each_candidate_within<T>(candidates, x, y, x[i], y[i], reach, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within_pair<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       rate_pair<Turbulent>(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j),
                            load_at<T>(v, j), load_at<T>(d, j), load_at<T>(h, j), load_at<T>(c, j), load_at<T>(level, j),
                            load_at<T>(zb, j), load_at<T>(Axx, j), load_at<T>(Axy, j), load_at<T>(Ayy, j),
@@ -1156,39 +1142,32 @@ void RegionModel::summation_depth() {
     if (kind[i] == fluid_kind) d[i] = depth[i];
 }
 
-void RegionModel::compute_pair_passes() { compute_pair_passes(pair_reach()); }
-
-void RegionModel::compute_pair_passes(real reach) {
-  // Neither the ghosts' refresh nor the eddy viscosity changes h between the two passes.
-  if (config_.simd) pass_kernel_moments<real_batch>(reach);
-  else pass_kernel_moments<real>(reach);
+void RegionModel::compute_pair_passes() {
+  if (config_.simd) pass_kernel_moments<real_batch>();
+  else pass_kernel_moments<real>();
   if (has_mirror_) refresh_mirror_ghosts(true);
   if (config_.turbulent()) {
     set_eddy_viscosity();
-    if (config_.simd) pass_rates<real_batch, true>(reach);
-    else pass_rates<real, true>(reach);
+    if (config_.simd) pass_rates<real_batch, true>();
+    else pass_rates<real, true>();
   } else {
-    if (config_.simd) pass_rates<real_batch, false>(reach);
-    else pass_rates<real, false>(reach);
+    if (config_.simd) pass_rates<real_batch, false>();
+    else pass_rates<real, false>();
   }
   if (has_repellent_) pass_repellent_walls();
 }
 
 void RegionModel::compute_rates() {
   derive_particle_state();
-  // One reach for every pair pass of this evaluation: the mirror ghosts' refresh gives them
-  // their parents' h, already in the store, so only summation's new h asks for it again.
-  real reach = pair_reach();
-  if (config_.simd) pass_wall_state<real_batch>(reach);
-  else pass_wall_state<real>(reach);
+  if (config_.simd) pass_wall_state<real_batch>();
+  else pass_wall_state<real>();
   if (has_mirror_) refresh_mirror_ghosts(false);
   if (config_.depth_by_summation) {
     summation_depth();
     derive_particle_state();
     if (has_mirror_) refresh_mirror_ghosts(false);
-    reach = pair_reach();
   }
-  compute_pair_passes(reach);
+  compute_pair_passes();
 }
 
 void RegionModel::initialise() {

@@ -1,8 +1,8 @@
-// neighbour/traversal.hpp: for_each_candidate_within skips only candidate batches with no lane
-// within reach, so a kernel sum over it equals the full traversal's bit for bit (scalar and
-// SIMD), while it visits fewer batches; with a reach below the support it loses pairs (the
-// check can fail). for_each_candidate_within_1d trims each range to the candidates within
-// reach of the pair's larger h: the same sums to round-off in fewer batches.
+// neighbour/traversal.hpp: for_each_candidate_within_pair skips only candidate batches with no
+// lane within its pair's support, so a kernel sum over it equals the full traversal's bit for
+// bit (scalar and SIMD), while it visits fewer batches; with a support short of the kernel's it
+// loses pairs (the check can fail). for_each_candidate_within_1d trims each range to the
+// candidates within reach of the pair's larger h: the same sums to round-off in fewer batches.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -20,23 +20,26 @@ namespace {
 
 using Kernel = WendlandC2<2>;
 
-/// A jittered 40 x 40 lattice, spacing 1, h = 1.3 (about 21 pairs a particle, as in a run).
+/// A jittered 40 x 40 lattice, spacing 1, h = 1.3 (about 21 pairs a particle, as in a run),
+/// but h up to 2.6 in the columns x >= 30 (a deeper or stretched patch that sizes the cells).
 struct Lattice : testing::PointStore {
   Lattice() : PointStore(2) {
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<real> jitter(-0.2, 0.2);
     store.append(1600);
     for (std::size_t k = 0; k < 1600; ++k) {
-      store.data(x)[k] = static_cast<real>(k % 40) + jitter(rng);
+      const std::size_t column = k % 40;
+      store.data(x)[k] = static_cast<real>(column) + jitter(rng);
       store.data(y)[k] = static_cast<real>(k / 40) + jitter(rng);
-      store.data(h)[k] = 1.3;
+      store.data(h)[k] = column >= 30 ? 1.3 + 0.13 * static_cast<real>(column - 30) : 1.3;
     }
   }
 };
 
-/// Sum over i of sum_j W(r_ij, h_i), and the number of batches the pair body saw.
+/// Sum over i of sum_j W(r_ij, (h_i + h_j) / 2), and the number of batches the pair body saw
+/// (support 0: the full traversal).
 template <class T>
-std::pair<std::vector<real>, std::size_t> kernel_sums(const Lattice& s, const NeighbourSearch& search, real reach) {
+std::pair<std::vector<real>, std::size_t> kernel_sums(const Lattice& s, const NeighbourSearch& search, real support) {
   const real *x = s.store.data(s.x), *y = s.store.data(s.y), *h = s.store.data(s.h);
   std::vector<real> sums(s.store.size(), 0);
   std::size_t batches = 0;
@@ -48,11 +51,12 @@ std::pair<std::vector<real>, std::size_t> kernel_sums(const Lattice& s, const Ne
       const auto body = [&](std::size_t j, const auto& lanes) {
         ++batches;
         const T rx = T(x[i]) - load_at<T>(x, j), ry = T(y[i]) - load_at<T>(y, j);
-        const T w = Kernel::value(xsimd::sqrt(rx * rx + ry * ry), T(1 / h[i]));
+        const T w = Kernel::value(xsimd::sqrt(rx * rx + ry * ry), T(2) / (T(h[i]) + load_at<T>(h, j)));
         if constexpr (std::is_same_v<T, real>) acc += lanes ? w : real(0);
         else acc += xsimd::select(lanes, w, T(0));
       };
-      if (reach > 0) for_each_candidate_within<T>(grid.neighbour_ranges(c), x, y, x[i], y[i], reach, body);
+      if (support > 0)
+        for_each_candidate_within_pair<T>(grid.neighbour_ranges(c), x, y, h, x[i], y[i], h[i], support, body);
       else for_each_candidate<T>(grid.neighbour_ranges(c), body);
       if constexpr (std::is_same_v<T, real>) sums[i] = acc;
       else sums[i] = horizontal_sum(acc);
@@ -65,9 +69,9 @@ template <class T>
 void check_within(const char* what) {
   Lattice s;
   NeighbourSearch search(2, SortPolicy{});
-  search.update(s.store, s.x, s.y, s.h, 0, 1.3);
+  search.update(s.store, s.x, s.y, s.h, 0, 2.6);
   const auto [full, all_batches] = kernel_sums<T>(s, search, 0);
-  const real support = Kernel::support * 1.3 * (1 + 1e-12);
+  const real support = Kernel::support;
   const auto [within, near_batches] = kernel_sums<T>(s, search, support);
   std::size_t differ = 0;
   for (std::size_t i = 0; i < full.size(); ++i) differ += full[i] != within[i];
@@ -84,7 +88,7 @@ void check_within(const char* what) {
 
 }  // namespace
 
-TEST_CASE("for_each_candidate_within: the same sums as the full traversal, fewer batches") {
+TEST_CASE("for_each_candidate_within_pair: the same sums as the full traversal, fewer batches") {
   check_within<real>("scalar");
   check_within<real_batch>("SIMD");
 }

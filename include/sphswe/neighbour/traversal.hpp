@@ -54,20 +54,25 @@ inline void for_each_candidate(std::span<const IndexRange> ranges, PairBody&& pa
   }
 }
 
-/// As for_each_candidate in 2D, but a batch (or candidate) none of whose lanes lies within
-/// `reach` of (xi, yi) is skipped. The 3 x 3 cells of side 2.75 h hold about five candidates per
-/// pair inside a support of 2 h; where a pair body is exactly zero beyond `reach` (every kernel
-/// term, as in the 2D passes) the sums are bit-identical, with the far batches' work saved.
-/// The body still gets the range mask only: whether a lane is within reach is its own business.
+/// As for_each_candidate in 2D, but a batch (or candidate) none of whose lanes lies within its
+/// pair's support x max(h_i, h_j) is skipped: where every pair term is a kernel of h_i, h_j or
+/// their mean, as in the 2D passes, a skipped batch would add exact zeros, so the sums are
+/// bit-identical. The 3 x 3 cells of side 2.75 h hold about five candidates per pair inside a
+/// support of 2 h. Each pair's own reach rather than the largest h anywhere: where h varies (a
+/// dam break's two depths, a shore) that one reach kept every batch near the small-h particles
+/// (the 2D dam break's rates took 35 % longer with it). The body still gets the range mask
+/// only: whether a lane is within reach is its own business.
 template <class T, class PairBody>
-inline void for_each_candidate_within(std::span<const IndexRange> ranges, const real* x, const real* y, real xi,
-                                      real yi, real reach, PairBody&& pair) {
-  const real reach2 = reach * reach;
+inline void for_each_candidate_within_pair(std::span<const IndexRange> ranges, const real* x, const real* y,
+                                           const real* h, real xi, real yi, real hi, real support,
+                                           PairBody&& pair) {
+  const T reach_factor(support * (1 + 1e-12));  // a hair wide, as kernel_reach
   for_each_candidate<T>(ranges, [&](std::size_t j, const auto& lanes) {
     const T rx = T(xi) - load_at<T>(x, j), ry = T(yi) - load_at<T>(y, j);
+    const T reach = reach_factor * xsimd::max(T(hi), load_at<T>(h, j));
     bool near;
-    if constexpr (std::is_same_v<T, real>) near = lanes && rx * rx + ry * ry < reach2;
-    else near = xsimd::any(lanes && (rx * rx + ry * ry < T(reach2)));
+    if constexpr (std::is_same_v<T, real>) near = lanes && rx * rx + ry * ry < reach * reach;
+    else near = xsimd::any(lanes && (rx * rx + ry * ry < reach * reach));
     if (near) pair(j, lanes);
   });
 }

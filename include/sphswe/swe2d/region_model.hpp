@@ -229,16 +229,15 @@ class RegionModel final : public sim::Model {
   void split_thin_particles();
   void update_neighbours(real lookahead);
   void derive_particle_state();
-  real pair_reach() const;  ///< no pair term reaches further: support x the largest h
-  // The pair passes skip candidate batches beyond `reach` (pair_reach, taken once for the passes
-  // of one h: compute_rates).
-  void compute_pair_passes(real reach);
+  // The pair passes skip candidate batches with no lane within its pair's support x
+  // max(h_i, h_j) (for_each_candidate_within_pair): every pair term is a kernel of h_i, h_j or
+  // their mean, so the sums are the same bit for bit.
   template <class T>
-  void pass_wall_state(real reach);
+  void pass_wall_state();
   template <class T>
-  void pass_kernel_moments(real reach);
+  void pass_kernel_moments();
   template <class T, bool Turbulent>
-  void pass_rates(real reach);
+  void pass_rates();
   void set_eddy_viscosity();
   void regenerate_mirror_ghosts(real range);
   void remap_ghost_parents();
