@@ -1088,28 +1088,39 @@ void RegionModel::pass_rates() {
   });
 }
 
+template <class T>
 void RegionModel::summation_depth() {
   // d_i = sum_j m_j W(r_ij, h_i) with h_i = h_factor sqrt(m_i / d_i): Newton on h_i
-  // (Rodriguez-Paz & Bonet 2005). Dummy particles take part with m = spacing^2 d.
+  // (Rodriguez-Paz & Bonet 2005). Dummy particles take part with m = spacing^2 d. The sums
+  // run over SIMD batches of candidates and skip the batches beyond every lane's support, as
+  // the pair passes do (they were scalar over every candidate, five times a continuity step).
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *m = store_.data(f_.m);
   const real *kind = store_.data(f_.kind), *region = store_.data(f_.region);
   real *d = store_.data(f_.d), *h = store_.data(f_.h);
   const real h_limit = std::min(h_cap_, search_.h_limit());
   const real eta2 = config_.h_factor * config_.h_factor;
   const std::size_t n = store_.size();
+  // sum_j m_j W(r_ij, h_i) over region i's particles, and (with_derivative) its d/dh_i.
+  auto kernel_sums = [&](ParticleIndex i, std::span<const IndexRange> candidates, bool with_derivative) {
+    T w(0), dw(0);
+    const T xi(x[i]), yi(y[i]), inv_h(1 / h[i]), region_i(region[i]);
+    for_each_candidate_within_pair<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support,
+                                      [&](std::size_t j, const auto& lanes) {
+                                        const T rx = xi - load_at<T>(x, j), ry = yi - load_at<T>(y, j);
+                                        const T r = xsimd::sqrt(rx * rx + ry * ry);
+                                        const auto same = lanes && load_at<T>(region, j) == region_i;
+                                        const T mj = load_at<T>(m, j);
+                                        w += select(same, mj * Kernel::value(r, inv_h), T(0));
+                                        if (with_derivative) dw += select(same, mj * Kernel::h_derivative(r, inv_h), T(0));
+                                      });
+    return std::pair<real, real>{horizontal_sum(w), horizontal_sum(dw)};
+  };
   std::vector<std::uint8_t> converged(n, 0);
   for (int iteration = 0; iteration < config_.summation_iterations; ++iteration) {
     std::atomic<std::size_t> remaining{0};
     parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
       if (kind[i] != fluid_kind || converged[i]) return;
-      real w = 0, dw = 0;
-      const real inv_h = 1 / h[i];
-      for_each_candidate<real>(candidates, [&](std::size_t j, bool) {
-        if (region[j] != region[i]) return;
-        const real r = planar_length(x[i] - x[j], y[i] - y[j]);
-        w += m[j] * Kernel::value(r, inv_h);
-        dw += m[j] * Kernel::h_derivative(r, inv_h);
-      });
+      const auto [w, dw] = kernel_sums(i, candidates, true);
       // f(h) = w(h) - eta^2 m / h^2; f'(h) = dw/dh + 2 eta^2 m / h^3.
       const real f = w - eta2 * m[i] / (h[i] * h[i]);
       const real df = dw + 2 * eta2 * m[i] / (h[i] * h[i] * h[i]);
@@ -1130,13 +1141,7 @@ void RegionModel::summation_depth() {
   // neighbour's new depth during it).
   std::vector<real> depth(n, 0);
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
-    if (kind[i] != fluid_kind) return;
-    real w = 0;
-    const real inv_h = 1 / h[i];
-    for_each_candidate<real>(candidates, [&](std::size_t j, bool) {
-      if (region[j] == region[i]) w += m[j] * Kernel::value(planar_length(x[i] - x[j], y[i] - y[j]), inv_h);
-    });
-    depth[i] = w;
+    if (kind[i] == fluid_kind) depth[i] = kernel_sums(i, candidates, false).first;
   });
   for (std::size_t i = 0; i < n; ++i)
     if (kind[i] == fluid_kind) d[i] = depth[i];
@@ -1163,7 +1168,8 @@ void RegionModel::compute_rates() {
   else pass_wall_state<real>();
   if (has_mirror_) refresh_mirror_ghosts(false);
   if (config_.depth_by_summation) {
-    summation_depth();
+    if (config_.simd) summation_depth<real_batch>();
+    else summation_depth<real>();
     derive_particle_state();
     if (has_mirror_) refresh_mirror_ghosts(false);
   }

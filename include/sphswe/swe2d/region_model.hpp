@@ -243,6 +243,7 @@ class RegionModel final : public sim::Model {
   void remap_ghost_parents();
   void refresh_mirror_ghosts(bool derived);
   void pass_repellent_walls();
+  template <class T>
   void summation_depth();
   void predict(real dt);
   void correct(real dt);
