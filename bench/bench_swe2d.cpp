@@ -3,7 +3,7 @@
 //    a dam-break wave, N = 1e4 .. 1e6, SIMD and scalar pair bodies (the same templates),
 //    one thread. Counters: pair interactions/s (pairs inside the kernel support; candidate
 //    batches with a lane inside the reach are work too but not counted, the others are skipped:
-//    neighbour/traversal.hpp for_each_candidate_within_pair), particles/s, ns/particle.
+//    neighbour/traversal.hpp for_each_candidate_within_2d), particles/s, ns/particle.
 //  * BM_rates_2d_shuffled: the same passes with the particle memory order shuffled as far as
 //    the traversal allows. The pair passes read a cell's candidates as contiguous index ranges
 //    of the Morton-sorted order (CellGrid::neighbour_ranges), so a store shuffled across cells

@@ -297,6 +297,7 @@ void ReachModel::for_each_wall_pair(PairBody&& body) const {
   // a closed reach's step.)
   const real* sg = store_.data(f_.sg);
   const real* h = store_.data(f_.h);
+  const real reach_factor = Kernel::support * (1 + 1e-12);  // a hair wide: the body's r rounds otherwise
   for (std::size_t r = 0; r < reaches_.size(); ++r)
     for (bool upstream : {true, false}) {
       if (!is_wall(r, upstream)) continue;
@@ -304,7 +305,7 @@ void ReachModel::for_each_wall_pair(PairBody&& body) const {
       const real wall = wall_position(r, upstream);
       for (ParticleIndex i = zone.begin; i < zone.end; ++i)
         for (ParticleIndex j = zone.begin; j < zone.end; ++j)
-          if (std::abs(sg[i] + sg[j] - 2 * wall) < Kernel::support * std::max(h[i], h[j])) body(i, j, wall);
+          if (std::abs(sg[i] + sg[j] - 2 * wall) < reach_factor * std::max(h[i], h[j])) body(i, j, wall);
     }
 }
 
@@ -494,10 +495,6 @@ inline void rate_pair(RateSums<T>& acc, const ParticleI<T>& i, const T& sj, cons
   acc.shore_zone = xsimd::max(acc.shore_zone, select(lanes, select(ar < T(2) * h_ij, shorej, T(0)), T(0)));
 }
 
-}  // namespace
-
-namespace {
-
 /// Wall-ghost sums per particle, reused from pass to pass. Only particles near a wall get any:
 /// a pass zeroes the entries the previous one wrote rather than the whole store's (that memset,
 /// twice a rates evaluation, was 5 % of a long reach's step).
@@ -548,10 +545,11 @@ void ReachModel::pass_kernel_moments() {
     const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(level[i]),
                           T(0),     T(0),    T(0),    T(0),    T(1),    T(1),        T(0),  T(0), T(0)};
     MomentSums<T> acc;
-    for_each_candidate_within_1d<T>(candidates, sg, h, sg[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
+    const auto pair = [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
                   load_at<T>(level, j), lanes);
-    });
+    };
+    for_each_candidate_within_1d<T>(candidates, sg, h, sg[i], h[i], Kernel::support, pair);
     const real l = horizontal_sum(acc.l) + ghost[i].l;
     const real lbar = horizontal_sum(acc.lbar) + ghost[i].lbar;
     const real div = horizontal_sum(acc.div) + ghost[i].div;
@@ -666,12 +664,13 @@ void ReachModel::pass_rates() {
     using T = real_batch;
     const ParticleI<T> pi = particle_i(T{}, i);
     RateSums<T> acc;
-    for_each_candidate_within_1d<T>(candidates, sg, h, sg[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
+    const auto pair = [&](std::size_t j, const auto& lanes) {
       rate_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
                 load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(P, j),
                 load_at<T>(B, j), load_at<T>(inv_lbar, j), load_at<T>(grad_level, j), load_at<T>(one_sided, j),
                 load_at<T>(shore, j), g, alpha, beta, lanes);
-    });
+    };
+    for_each_candidate_within_1d<T>(candidates, sg, h, sg[i], h[i], Kernel::support, pair);
     // Continuity DA/Dt = -A du/ds with the renormalised divergence: the relative change of A
     // follows the relative change of the particle spacing (MODEL.md trap b). Near a shore the
     // diffusion's linear part comes out in full (see rate_pair).

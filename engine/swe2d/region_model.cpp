@@ -854,7 +854,7 @@ void RegionModel::pass_wall_state() {
     pi.h = T(h[i]);
     pi.region = T(region[i]);
     WallSums<T> acc;
-    for_each_candidate_within_pair<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       wall_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(h, j), load_at<T>(u, j),
                 load_at<T>(v, j),
                 load_at<T>(level, j), load_at<T>(kind, j), load_at<T>(region, j), lanes);
@@ -913,7 +913,7 @@ void RegionModel::pass_kernel_moments() {
     pi.level = T(level[i]);
     pi.region = T(region[i]);
     MomentSums<T> acc;
-    for_each_candidate_within_pair<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j), load_at<T>(v, j),
                   load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), lanes);
     });
@@ -1059,7 +1059,7 @@ void RegionModel::pass_rates() {
                           T(gx[i]),    T(gy[i]),    T(one_sided[i]), T(shore[i]), T(region[i]),
                           T(Axx[i]), T(Axy[i]), T(Ayy[i]), T(nud[i])};
     RateSums<T> acc;
-    for_each_candidate_within_pair<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
+    for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       rate_pair<Turbulent>(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j),
                            load_at<T>(v, j), load_at<T>(d, j), load_at<T>(h, j), load_at<T>(c, j), load_at<T>(level, j),
                            load_at<T>(zb, j), load_at<T>(Axx, j), load_at<T>(Axy, j), load_at<T>(Ayy, j),
@@ -1104,7 +1104,7 @@ void RegionModel::summation_depth() {
   auto kernel_sums = [&](ParticleIndex i, std::span<const IndexRange> candidates, bool with_derivative) {
     T w(0), dw(0);
     const T xi(x[i]), yi(y[i]), inv_h(1 / h[i]), region_i(region[i]);
-    for_each_candidate_within_pair<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support,
+    for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support,
                                       [&](std::size_t j, const auto& lanes) {
                                         const T rx = xi - load_at<T>(x, j), ry = yi - load_at<T>(y, j);
                                         const T r = xsimd::sqrt(rx * rx + ry * ry);

@@ -1,4 +1,4 @@
-// neighbour/traversal.hpp: for_each_candidate_within_pair skips only candidate batches with no
+// neighbour/traversal.hpp: for_each_candidate_within_2d skips only candidate batches with no
 // lane within its pair's support, so a kernel sum over it equals the full traversal's bit for
 // bit (scalar and SIMD), while it visits fewer batches; with a support short of the kernel's it
 // loses pairs (the check can fail). for_each_candidate_within_1d trims each range to the
@@ -56,7 +56,7 @@ std::pair<std::vector<real>, std::size_t> kernel_sums(const Lattice& s, const Ne
         else acc += xsimd::select(lanes, w, T(0));
       };
       if (support > 0)
-        for_each_candidate_within_pair<T>(grid.neighbour_ranges(c), x, y, h, x[i], y[i], h[i], support, body);
+        for_each_candidate_within_2d<T>(grid.neighbour_ranges(c), x, y, h, x[i], y[i], h[i], support, body);
       else for_each_candidate<T>(grid.neighbour_ranges(c), body);
       if constexpr (std::is_same_v<T, real>) sums[i] = acc;
       else sums[i] = horizontal_sum(acc);
@@ -88,7 +88,7 @@ void check_within(const char* what) {
 
 }  // namespace
 
-TEST_CASE("for_each_candidate_within_pair: the same sums as the full traversal, fewer batches") {
+TEST_CASE("for_each_candidate_within_2d: the same sums as the full traversal, fewer batches") {
   check_within<real>("scalar");
   check_within<real_batch>("SIMD");
 }

@@ -63,7 +63,7 @@ inline void for_each_candidate(std::span<const IndexRange> ranges, PairBody&& pa
 /// (the 2D dam break's rates took 35 % longer with it). The body still gets the range mask
 /// only: whether a lane is within reach is its own business.
 template <class T, class PairBody>
-inline void for_each_candidate_within_pair(std::span<const IndexRange> ranges, const real* x, const real* y,
+inline void for_each_candidate_within_2d(std::span<const IndexRange> ranges, const real* x, const real* y,
                                            const real* h, real xi, real yi, real hi, real support,
                                            PairBody&& pair) {
   const T reach_factor(support * (1 + 1e-12));  // a hair wide, as kernel_reach
@@ -85,8 +85,9 @@ inline void for_each_candidate_within_pair(std::span<const IndexRange> ranges, c
 /// untrimmed, mostly one trimmed. Candidates between the two ends that are out of reach are
 /// still visited (the kernels are zero there). The lanes move with the first candidate: where
 /// a particle's span is one batch wide or less, its terms only rotate across the lanes, and the
-/// horizontal sum's pairwise tree (avx512: lane k with k + 4, then k + 2, then k + 1) is the same under rotation,
-/// so the sums are for_each_candidate's bit for bit; wider spans may differ in round-off.
+/// horizontal sum's pairwise tree (avx512: lane k with k + 4, then k + 2, then k + 1) is the
+/// same under rotation, so the sums are for_each_candidate's bit for bit; wider spans may
+/// differ in round-off.
 template <class T, class PairBody>
 inline void for_each_candidate_within_1d(std::span<const IndexRange> ranges, const real* x, const real* h, real xi,
                                          real hi, real support, PairBody&& pair) {
@@ -99,7 +100,7 @@ inline void for_each_candidate_within_1d(std::span<const IndexRange> ranges, con
       const unsigned near = lane_bits(lanes_before<T>(j, range.end) && xsimd::abs(T(xi) - load_at<T>(x, j)) < reach);
       if (near == 0) continue;
       if (first == range.end) first = j + static_cast<std::size_t>(std::countr_zero(near));
-      last = j + static_cast<std::size_t>(31 - std::countl_zero(near));
+      last = j + static_cast<std::size_t>(std::bit_width(near)) - 1;
     }
     for (std::size_t j = first; j <= last && j < range.end; j += width) pair(j, lanes_before<T>(j, last + 1));
   }

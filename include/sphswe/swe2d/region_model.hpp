@@ -230,7 +230,7 @@ class RegionModel final : public sim::Model {
   void update_neighbours(real lookahead);
   void derive_particle_state();
   // The pair passes skip candidate batches with no lane within its pair's support x
-  // max(h_i, h_j) (for_each_candidate_within_pair): every pair term is a kernel of h_i, h_j or
+  // max(h_i, h_j) (for_each_candidate_within_2d): every pair term is a kernel of h_i, h_j or
   // their mean, so the sums are the same bit for bit.
   template <class T>
   void pass_wall_state();
