@@ -778,7 +778,8 @@ void ReachModel::predict(real dt) {
       A0[i] = A[i];
       sg[i] = sg0[i] + half * u0[i];
       if (role[i] != 0) continue;  // buffer: the boundary state holds, it only moves
-      const real friction = g * n_manning[i] * n_manning[i] * std::abs(u0[i]) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
+      // A frictionless bed skips the power (it was 5 % of a frictionless reach's step).
+      const real friction = n_manning[i] == 0 ? real(0) : g * n_manning[i] * n_manning[i] * std::abs(u0[i]) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
       u[i] = (u0[i] + half * dudt[i]) / (1 + half * friction);
       if (!config_.depth_by_summation) A[i] = A0[i] * std::exp(half * dAdt[i] / A0[i]);
     }
@@ -804,7 +805,7 @@ void ReachModel::correct(real dt) {
         continue;
       }
       const real u_half = u[i];
-      const real friction = g * n_manning[i] * n_manning[i] * std::abs(u_half) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
+      const real friction = n_manning[i] == 0 ? real(0) : g * n_manning[i] * n_manning[i] * std::abs(u_half) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
       u[i] = (u0[i] + dt * dudt[i]) / (1 + dt * friction);
       sg[i] = sg0[i] + 0.5 * dt * (u0[i] + u[i]);
       if (!config_.depth_by_summation) A[i] = A0[i] * std::exp(dt * dAdt[i] / A[i]);

@@ -1212,7 +1212,8 @@ void RegionModel::predict(real dt) {
       d0[i] = d[i];
       x[i] += half * u0[i];
       y[i] += half * v0[i];
-      const real friction = g * n_manning[i] * n_manning[i] * planar_length(u0[i], v0[i]) / std::pow(d0[i], 4.0 / 3.0);
+      // A frictionless bed skips the power (it was 5 % of a frictionless reach's step).
+      const real friction = n_manning[i] == 0 ? real(0) : g * n_manning[i] * n_manning[i] * planar_length(u0[i], v0[i]) / std::pow(d0[i], 4.0 / 3.0);
       u[i] = (u0[i] + half * dudt[i]) / (1 + half * friction);
       v[i] = (v0[i] + half * dvdt[i]) / (1 + half * friction);
       if (!config_.depth_by_summation) d[i] = d0[i] * std::exp(half * dddt[i] / d0[i]);
@@ -1239,7 +1240,7 @@ void RegionModel::correct(real dt) {
       }
       if (kind[i] != fluid_kind) continue;
       // Friction with the mid-step speed and depth; position Verlet drift (as in 1D).
-      const real friction = g * n_manning[i] * n_manning[i] * planar_length(u[i], v[i]) / std::pow(d[i], 4.0 / 3.0);
+      const real friction = n_manning[i] == 0 ? real(0) : g * n_manning[i] * n_manning[i] * planar_length(u[i], v[i]) / std::pow(d[i], 4.0 / 3.0);
       u[i] = (u0[i] + dt * dudt[i]) / (1 + dt * friction);
       v[i] = (v0[i] + dt * dvdt[i]) / (1 + dt * friction);
       x[i] = x0[i] + 0.5 * dt * (u0[i] + u[i]);
