@@ -32,9 +32,16 @@ real Port::take(real flux_volume, real elapsed, real relaxation_time) noexcept {
   return taken;
 }
 
-void Port::set_hand_over(const boundary::State& own, real bed, real g) noexcept {
+void Port::set_hand_over(real time, const boundary::State& own, real bed, real g) {
+  outgoing.record(time, own);
   const PortState p = at(0);
   hand_over = p.area > 0 ? characteristic_correction(own, {p.level - bed, p.outward_velocity}, g) : HandOverCorrection{};
+}
+
+HandOverCorrection Port::hand_over_at(real distance, real bed, real g) const noexcept {
+  const PortState p = at(distance);
+  return p.area > 0 ? characteristic_correction(outgoing.reached(distance, g), {p.level - bed, p.outward_velocity}, g)
+                    : HandOverCorrection{};
 }
 
 }  // namespace sphswe::couple

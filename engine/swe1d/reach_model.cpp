@@ -1056,12 +1056,12 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
     end.port.buffer_depth = end.buffer_depth;
     const couple::PortState p = end.port.at(0);
     // Moved towards where the two sides' Riemann invariants meet (couple/characteristic_hand_over.hpp).
-    end.port.set_hand_over(interior, zb, config_.gravity);
+    end.port.set_hand_over(time, interior, zb, config_.gravity);
     const couple::HandOverCorrection& c = end.port.hand_over;
     // The port's level is this side's equivalent (the other side's momentum excess added,
     // couple/port.hpp); its area is the other model's, so the area takes both.
-    end.hand_over_area = section.top_width(std::max(p.level - zb, real(0))) * (c.level + end.port.level_offset());
-    end.area = std::max(p.area + end.hand_over_area, real(0));
+    const real hand_over_area = section.top_width(std::max(p.level - zb, real(0))) * (c.level + end.port.level_offset());
+    end.area = std::max(p.area + hand_over_area, real(0));
     end.level = p.level + c.level;
     end.depth = std::max(end.level - zb, real(0));
     end.velocity = -inward * end.port.line_velocity();
@@ -1079,12 +1079,24 @@ void ReachModel::set_buffer_state(const OpenEnd& end, std::size_t i) noexcept {
   A[i] = end.area;
   u[i] = end.velocity;
   if (end.condition->is_interface()) {
-    // Interface buffers carry the other model's state where they sit (the overlap of the two).
+    // Interface buffers carry the other model's state where they sit (the overlap of the two),
+    // moved by the hand-over correction worked out where each sits: from the own water that
+    // has reached it (couple/outgoing_history.hpp; at the line's correction the 1D -> 2D
+    // reflection of cases/coupled_dambreak was 4.5 %, with this 2.2 %).
+    const Reach& reach = *reaches_[end.reach].reach;
     const real s = store_.data(f_.sg)[i] - offset_[end.reach];
-    const couple::PortState p = end.port.at(end.upstream ? -s : s - reaches_[end.reach].reach->length());
+    const real beyond = end.upstream ? -s : s - reach.length();
+    const couple::PortState p = end.port.at(beyond);
     if (p.area > 0) {
-      A[i] = std::max(p.area + end.hand_over_area, real(1e-3) * p.area);
-      u[i] = (end.upstream ? -1 : 1) * (p.outward_velocity + end.port.hand_over.outward_velocity);
+      const StationSeries& sections = reach.sections();
+      const SectionBlend blend = sections.blend_at(end.upstream ? 0 : reach.length());
+      const real bed = bed_at(end.reach, blend, s);
+      const couple::HandOverCorrection c = end.port.hand_over_at(beyond, bed, config_.gravity);
+      // The port's level is this side's equivalent; its area is the other model's (as at the line).
+      const real area = p.area + sections.top_width(blend, std::max(p.level - bed, real(0))) *
+                                     (c.level + end.port.level_offset());
+      A[i] = std::max(area, real(1e-3) * p.area);
+      u[i] = (end.upstream ? -1 : 1) * (p.outward_velocity + c.outward_velocity);
     }
   }
   store_.data(f_.h)[i] = std::min(std::max(config_.h_factor * store_.data(f_.m)[i] / A[i], h_floor_[end.reach]), h_cap_);

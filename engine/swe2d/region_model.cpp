@@ -1651,7 +1651,7 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
     const bool giving = !(seg.interface_inward_speed() > 0);
     seg.port.momentum_head = giving ? section.head(g) : 0;
     const couple::PortState p = seg.port.at(0);
-    seg.port.set_hand_over(wet_columns > 0 ? boundary::State{section.depth / wet_columns, own_mean} : boundary::State{},
+    seg.port.set_hand_over(time, wet_columns > 0 ? boundary::State{section.depth / wet_columns, own_mean} : boundary::State{},
                            bed, g);
     const couple::HandOverCorrection& c = seg.port.hand_over;
     // A giving side (its water flows out into the reach) takes from the reach only what a reach

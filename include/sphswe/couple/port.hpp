@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "sphswe/couple/characteristic_hand_over.hpp"
+#include "sphswe/couple/outgoing_history.hpp"
 #include "sphswe/simd/batch.hpp"
 
 namespace sphswe::couple {
@@ -78,12 +79,18 @@ struct Port {
   PortState at(real distance) const noexcept;
 
   /// Set by the model each step (set_hand_over): what its buffer adds to the other model's
-  /// state, characteristic_hand_over.hpp.
+  /// state at the line, characteristic_hand_over.hpp.
   HandOverCorrection hand_over;
-  /// hand_over from this side's own water next to the line (`own`, velocity out of this side)
-  /// and the other model's state at the line above the bed `bed` there; none where the other
-  /// side is dry.
-  void set_hand_over(const boundary::State& own, real bed, real g) noexcept;
+  /// This side's own water next to the line, step by step (set_hand_over).
+  OutgoingHistory outgoing;
+  /// hand_over from this side's own water next to the line at `time` (`own`, velocity out of
+  /// this side; recorded in `outgoing`) and the other model's state at the line above the bed
+  /// `bed` there; none where the other side is dry.
+  void set_hand_over(real time, const boundary::State& own, real bed, real g);
+  /// The correction for a buffer particle `distance` beyond the line, above the bed `bed`
+  /// there: from the own water that has reached it (OutgoingHistory::reached) and the other
+  /// model's state where it sits; hand_over at the line. None where the other side is dry.
+  HandOverCorrection hand_over_at(real distance, real bed, real g) const noexcept;
   /// The velocity out of this side its buffer takes at the line: the other model's there, moved
   /// by the hand-over.
   real line_velocity() const noexcept { return at(0).outward_velocity + hand_over.outward_velocity; }

@@ -158,7 +158,6 @@ class ReachModel final : public sim::Model {
     boundary::Conveyor conveyor;                       ///< the buffer of an inflow end
     boundary::BoundaryCondition::Memory memory;        ///< the relaxed kinds' incoming invariant
     couple::Port port;                                 ///< an interface's (condition->is_interface())
-    real hand_over_area = 0;  ///< an interface buffer's port.hand_over as an area (top width at the line x level)
     /// The boundary velocity into the reach (m/s).
     real inward_speed() const noexcept { return upstream ? velocity : -velocity; }
     /// An interface taking water from the other model (its buffer a conveyor fed by the given volume).
