@@ -6,7 +6,7 @@
 namespace sphswe::couple {
 
 void OutgoingHistory::record(real time, const boundary::State& own) {
-  if (!records_.empty() && records_.back().time >= time) records_.pop_back();
+  while (!records_.empty() && records_.back().time >= time) records_.pop_back();  // kept in time order
   records_.push_back({time, own});
   // Keep one record older than the horizon, so that `at` interpolates right up to it.
   while (records_.size() > 2 && records_[1].time < time - seconds) records_.pop_front();

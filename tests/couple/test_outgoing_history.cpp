@@ -27,6 +27,10 @@ TEST_CASE("OutgoingHistory::at interpolates between records and holds the ends")
   history.record(2.0, {0.8, 1.0});  // the same time again: replaced
   CHECK(history.at(2.0).depth == 0.8);
   CHECK(history.at(1.5).depth == doctest::Approx(0.65));
+  history.record(3.0, {0.9, 1.0});
+  history.record(1.5, {0.6, 0.5});  // earlier than the last two: both replaced, still in order
+  CHECK(history.at(1.25).depth == doctest::Approx(0.55));
+  CHECK(history.at(9.0).depth == doctest::Approx(0.6));
 }
 
 TEST_CASE("OutgoingHistory keeps its horizon and one record beyond it") {

@@ -20,7 +20,7 @@ class OutgoingHistory {
   static constexpr real seconds = 10;
 
   /// Records this side's water next to the line at `time` (depth, velocity out of this side);
-  /// a second record at the same time replaces the first.
+  /// it replaces any record at that time or later (a step taken again).
   void record(real time, const boundary::State& own);
   bool empty() const noexcept { return records_.empty(); }
   /// The state at `time`: linear between records, the oldest before them, the newest after.
