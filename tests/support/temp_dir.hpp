@@ -1,9 +1,11 @@
 #pragma once
 // A fresh folder under the system temp directory (named by a prefix, the process and a
-// counter), removed with everything in it when it goes out of scope.
+// counter), removed with everything in it when it goes out of scope, unless
+// SPHSWE_KEEP_TEST_OUTPUT is set (to anything but 0) for a look at what a test wrote.
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -20,6 +22,8 @@ struct TempDir {
     std::filesystem::create_directories(path);
   }
   ~TempDir() {
+    const char* keep = std::getenv("SPHSWE_KEEP_TEST_OUTPUT");
+    if (keep && *keep && std::string(keep) != "0") return;
     std::error_code ec;
     std::filesystem::remove_all(path, ec);
   }
