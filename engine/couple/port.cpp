@@ -38,10 +38,10 @@ void Port::set_hand_over(real time, const boundary::State& own, real bed, real g
   hand_over = p.area > 0 ? characteristic_correction(own, {p.level - bed, p.outward_velocity}, g) : HandOverCorrection{};
 }
 
-HandOverCorrection Port::hand_over_at(real distance, real bed, real g) const noexcept {
-  const PortState p = at(distance);
-  return p.area > 0 ? characteristic_correction(outgoing.reached(distance, g), {p.level - bed, p.outward_velocity}, g)
-                    : HandOverCorrection{};
+HandOverCorrection Port::hand_over_at(real distance, const PortState& there, real bed, real g) const noexcept {
+  return there.area > 0
+             ? characteristic_correction(outgoing.reached(distance, g), {there.level - bed, there.outward_velocity}, g)
+             : HandOverCorrection{};
 }
 
 }  // namespace sphswe::couple

@@ -1058,10 +1058,7 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
     // Moved towards where the two sides' Riemann invariants meet (couple/characteristic_hand_over.hpp).
     end.port.set_hand_over(time, interior, zb, config_.gravity);
     const couple::HandOverCorrection& c = end.port.hand_over;
-    // The port's level is this side's equivalent (the other side's momentum excess added,
-    // couple/port.hpp); its area is the other model's, so the area takes both.
-    const real hand_over_area = section.top_width(std::max(p.level - zb, real(0))) * (c.level + end.port.level_offset());
-    end.area = std::max(p.area + hand_over_area, real(0));
+    end.area = std::max(corrected_area(end, sections, blend, p, c, zb), real(0));
     end.level = p.level + c.level;
     end.depth = std::max(end.level - zb, real(0));
     end.velocity = -inward * end.port.line_velocity();
@@ -1072,6 +1069,13 @@ void ReachModel::set_boundary_state(OpenEnd& end, real time, real elapsed) const
   end.area = b.depth > 0 ? sections.area(blend, b.depth) : 0;
   end.velocity = -inward * b.normal_velocity;
   end.level = zb + b.depth;
+}
+
+real ReachModel::corrected_area(const OpenEnd& end, const StationSeries& sections, const SectionBlend& blend,
+                                const couple::PortState& p, const couple::HandOverCorrection& c, real bed) noexcept {
+  // The port's level is this side's equivalent (the other side's momentum excess added,
+  // couple/port.hpp); its area is the other model's, so the area takes both.
+  return p.area + sections.top_width(blend, std::max(p.level - bed, real(0))) * (c.level + end.port.level_offset());
 }
 
 void ReachModel::set_buffer_state(const OpenEnd& end, std::size_t i) noexcept {
@@ -1091,11 +1095,8 @@ void ReachModel::set_buffer_state(const OpenEnd& end, std::size_t i) noexcept {
       const StationSeries& sections = reach.sections();
       const SectionBlend blend = sections.blend_at(end.upstream ? 0 : reach.length());
       const real bed = bed_at(end.reach, blend, s);
-      const couple::HandOverCorrection c = end.port.hand_over_at(beyond, bed, config_.gravity);
-      // The port's level is this side's equivalent; its area is the other model's (as at the line).
-      const real area = p.area + sections.top_width(blend, std::max(p.level - bed, real(0))) *
-                                     (c.level + end.port.level_offset());
-      A[i] = std::max(area, real(1e-3) * p.area);
+      const couple::HandOverCorrection c = end.port.hand_over_at(beyond, p, bed, config_.gravity);
+      A[i] = std::max(corrected_area(end, sections, blend, p, c, bed), real(1e-3) * p.area);
       u[i] = (end.upstream ? -1 : 1) * (p.outward_velocity + c.outward_velocity);
     }
   }

@@ -70,18 +70,18 @@ TEST_CASE("Port::hand_over_at: the line's correction at the line, none in steady
   // The other model at rest at 0.5 m over a flat bed (level 0.5, area 5 for a 10 m width).
   port.stations.assign(4, couple::PortState{5, 0.5, 0});
   for (int k = 0; k < 30; ++k) port.set_hand_over(0.1 * k, {0.5, 0}, 0, g);
-  CHECK(port.hand_over_at(2, 0, g).level == doctest::Approx(0));
-  CHECK(port.hand_over_at(2, 0, g).outward_velocity == doctest::Approx(0));
+  CHECK(port.hand_over_at(2, port.at(2), 0, g).level == doctest::Approx(0));
+  CHECK(port.hand_over_at(2, port.at(2), 0, g).outward_velocity == doctest::Approx(0));
   // A bore reaches this side's water next to the line at t = 3 s.
   const real h_m = 0.7269, u_m = 0.9234;
   port.set_hand_over(3.0, {h_m, u_m}, 0, g);
-  const couple::HandOverCorrection line = port.hand_over, at_line = port.hand_over_at(0, 0, g);
+  const couple::HandOverCorrection line = port.hand_over, at_line = port.hand_over_at(0, port.at(0), 0, g);
   CHECK(at_line.level == doctest::Approx(line.level));
   CHECK(at_line.outward_velocity == doctest::Approx(line.outward_velocity));
   CHECK(line.level > 0.2);  // the buffer at the line takes the bore (test_characteristic_hand_over)
   // 2 m beyond, the bore has not got there yet: no correction, the other model's rest.
-  CHECK(port.hand_over_at(2, 0, g).level == doctest::Approx(0));
+  CHECK(port.hand_over_at(2, port.at(2), 0, g).level == doctest::Approx(0));
   // The bed where the particle sits counts: a buffer on a bed 0.1 m higher under the same
   // level is shallower, and the state that has reached it (rest at 0.5 m) deeper than it.
-  CHECK(port.hand_over_at(2, 0.1, g).level > 0);
+  CHECK(port.hand_over_at(2, port.at(2), 0.1, g).level > 0);
 }

@@ -89,8 +89,9 @@ struct Port {
   void set_hand_over(real time, const boundary::State& own, real bed, real g);
   /// The correction for a buffer particle `distance` beyond the line, above the bed `bed`
   /// there: from the own water that has reached it (OutgoingHistory::reached) and the other
-  /// model's state where it sits; hand_over at the line. None where the other side is dry.
-  HandOverCorrection hand_over_at(real distance, real bed, real g) const noexcept;
+  /// model's state where it sits, `there` (= at(distance), which the caller has already taken);
+  /// hand_over at the line. None where the other side is dry.
+  HandOverCorrection hand_over_at(real distance, const PortState& there, real bed, real g) const noexcept;
   /// The velocity out of this side its buffer takes at the line: the other model's there, moved
   /// by the hand-over.
   real line_velocity() const noexcept { return at(0).outward_velocity + hand_over.outward_velocity; }

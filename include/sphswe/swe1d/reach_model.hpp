@@ -168,6 +168,10 @@ class ReachModel final : public sim::Model {
   /// Buffer particle i takes its end's state: area, velocity and h (an interface's: the other
   /// model's where i sits).
   void set_buffer_state(const OpenEnd& end, std::size_t i) noexcept;
+  /// An interface's area where the other model's state is `p` above the bed `bed`, moved by the
+  /// hand-over correction `c` (at the line, or where a buffer particle sits).
+  static real corrected_area(const OpenEnd& end, const StationSeries& sections, const SectionBlend& blend,
+                             const couple::PortState& p, const couple::HandOverCorrection& c, real bed) noexcept;
   /// Boundary states, conversions between water and buffer, removal and creation (header).
   void update_open_boundaries(real time);
   /// The boundary state of this step, `elapsed` after the last one.
