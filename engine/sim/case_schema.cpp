@@ -85,6 +85,11 @@ TableSpec build_schema() {
                "scalar renormalisation",
                0.05)
           .range(0, 1),
+      real_key("depth_consistency_2d", "1",
+               "2D: rate, in units of c / h, at which moving water's depth relaxes to the depth its "
+               "particles' arrangement implies (each one's power cell); 0: off, the depth by continuity alone",
+               0.0)
+          .range(0, 1),
       real_key("eddy_viscosity_2d", "m^2/s",
                "2D: constant depth-averaged eddy viscosity nu_0 of the turbulence closure "
                "nu_t = nu_0 + elder_coefficient_2d u* d (0 and 0: no closure, the inviscid model)",

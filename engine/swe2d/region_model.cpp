@@ -6,7 +6,9 @@
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -15,6 +17,7 @@
 
 #include "sphswe/core/error.hpp"
 #include "sphswe/couple/momentum_head.hpp"
+#include "sphswe/geometry/power_cell.hpp"
 #include "sphswe/neighbour/traversal.hpp"
 #include "sphswe/sph/lattice_renormalisation.hpp"
 #include "sphswe/sph/wendland_kernel.hpp"
@@ -83,6 +86,9 @@ FieldRegistry make_registry() {
   cold("qx", "m", "mirror ghosts: midpoint of parent and image (on the mirror line, or the corner)");
   cold("qy", "m", "mirror ghosts: see qx");
   cold("wall_a", "m/s^2", "|acceleration| from repellent walls");
+  cold("cell", "m^2", "area of the particle's power cell (geometry/power_cell.hpp) as the last pair pass found it; 0: none closed or depth_consistency off");
+  cold("cell_next", "m^2", "the power cell this pass finds");
+  cold("fill_error", "1", "sum W V_j / sum W cell_j - 1 over the neighbours with a closed cell, times the rest switch and (1 - one_sided)");
   return r;
 }
 
@@ -154,6 +160,25 @@ inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& xj, 
   acc.ex += VFbar * rx;  // sum V_j grad W_ij: zero inside, points into the water at an edge
   acc.ey += VFbar * ry;
   acc.shepard += select(use, Vj * Kernel::value(r, inv_hbar), T(0));
+}
+
+/// Pass 1, with the depth's consistency on: over the neighbours with a closed power cell, the
+/// kernel-weighted sums of their plan areas V_j = m_j / d_j and of their cells' areas. The same
+/// weights on both, so how well the kernel samples the arrangement (a stretched lattice's sum
+/// of W is off by 3-16 %) cancels in their ratio.
+template <class T>
+struct FillSums {
+  T area = T(0), cell = T(0);
+};
+
+template <class T, class Mask>
+inline void fill_pair(FillSums<T>& acc, const ParticleI<T>& i, const T& xj, const T& yj, const T& Vj, const T& hj,
+                      const T& cellj, const T& regionj, const Mask& lanes) {
+  const T rx = i.x - xj, ry = i.y - yj;
+  const T r = xsimd::sqrt(rx * rx + ry * ry);
+  const T w = select(lanes && same_region(i.region, regionj) && cellj > T(0), Kernel::value(r, T(2) / (i.h + hj)), T(0));
+  acc.area += w * Vj;
+  acc.cell += w * cellj;
 }
 
 /// Pass 2 (fluid): level diffusion, pressure (pair-renormalised and raw), viscosity.
@@ -289,6 +314,9 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   f_.qx = reg.require("qx");
   f_.qy = reg.require("qy");
   f_.wall_a = reg.require("wall_a");
+  f_.cell = reg.require("cell");
+  f_.cell_next = reg.require("cell_next");
+  f_.fill_error = reg.require("fill_error");
 
   if (regions_.empty()) throw InputError("2D model: no region");
   for (std::size_t r = 0; r < regions_.size(); ++r) {
@@ -891,7 +919,7 @@ void RegionModel::pass_wall_state() {
   });
 }
 
-template <class T>
+template <class T, bool Consistent>
 void RegionModel::pass_kernel_moments() {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
@@ -901,6 +929,8 @@ void RegionModel::pass_kernel_moments() {
        *gy = store_.data(f_.gy), *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore),
        *phi = store_.data(f_.phi);
   real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
+  const real* cell = store_.data(f_.cell);
+  real *cell_next = store_.data(f_.cell_next), *fill_error = store_.data(f_.fill_error);
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     if (kind[i] != fluid_kind) return;
     ParticleI<T> pi{};
@@ -913,10 +943,32 @@ void RegionModel::pass_kernel_moments() {
     pi.level = T(level[i]);
     pi.region = T(region[i]);
     MomentSums<T> acc;
+    FillSums<T> fill;
+    // The power cell's generators: water (and its mirror images) within 2 h_i, nearest first.
+    std::array<CellGenerator, max_cell_generators> generators;  // not zeroed: only the first generator_count are read
+    std::size_t generator_count = 0;
+    const real cell_reach = Kernel::support * h[i];
     for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j), load_at<T>(v, j),
                   load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), lanes);
+      if constexpr (Consistent) {
+        fill_pair(fill, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(h, j), load_at<T>(cell, j),
+                  load_at<T>(region, j), lanes);
+        const T rx = load_at<T>(x, j) - pi.x, ry = load_at<T>(y, j) - pi.y, r2 = rx * rx + ry * ry, k = load_at<T>(kind, j);
+        unsigned bits = lane_bits(lanes && r2 < T(cell_reach * cell_reach) && r2 > T(0) && load_at<T>(region, j) == pi.region &&
+                                  (k == T(fluid_kind) || k == T(mirror_kind)));
+        if (bits == 0) return;
+        alignas(64) real r2_lanes[batch_width<T>];
+        if constexpr (std::is_same_v<T, real>) r2_lanes[0] = r2;
+        else r2.store_aligned(r2_lanes);
+        while (bits != 0 && generator_count < max_cell_generators) {
+          const unsigned lane = static_cast<unsigned>(std::countr_zero(bits));
+          bits &= bits - 1;
+          generators[generator_count++] = {r2_lanes[lane], static_cast<std::uint32_t>(j + lane)};
+        }
+      }
     });
+    if constexpr (Consistent) cell_next[i] = power_cell_area(i, std::span(generators.data(), generator_count));
     const real mxx = horizontal_sum(acc.mxx), mxy = horizontal_sum(acc.mxy), myy = horizontal_sum(acc.myy);
     // M is about the identity inside the water and about half of it at a straight edge; where it
     // is ill-conditioned (a filament, a corner of a few particles) the isotropic part only.
@@ -1019,7 +1071,42 @@ void RegionModel::pass_kernel_moments() {
     // and they pair up (cases/thacker_2d/README.md); at rest it is off all the same.
     const real kept = regions_[region_of(i)].bed->is_flat() ? regulariser : std::max(regulariser, real(0.3));
     phi[i] = config_.hybrid_pressure ? ratio * ratio * kept : real(1);
+    if constexpr (Consistent) {
+      // The depth's consistency with the arrangement (header): inside moving water only, so a
+      // lake at rest stays exactly at rest and an edge (no closed cells) is left alone.
+      const real cells = horizontal_sum(fill.cell);
+      fill_error[i] = cells > 0 ? (1 - one_sided[i]) * (1 - shore[i]) * ratio * ratio * (horizontal_sum(fill.area) / cells - 1) : 0;
+    }
   });
+}
+
+real RegionModel::power_cell_area(std::size_t i, std::span<CellGenerator> generators) const {
+  const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
+  geometry::PowerCell cell(Kernel::support * h[i]);
+  // The nearest wall closes the cell along its line (dummy particles, laid at the initial
+  // spacing, would cut a stretched particle's cell short of the wall).
+  // An open edge has water beyond it (the buffers, which are not generators): a cell there is
+  // left open.
+  const RegionSetup& setup = regions_[region_of(i)];
+  const geometry::Domain::WallHit wall = setup.domain->nearest_wall({x[i], y[i]});
+  if (wall.distance < Kernel::support * h[i]) {
+    const bool open = wall.wall == 0 && std::any_of(setup.open_edges.begin(), setup.open_edges.end(),
+                                                     [&](const OpenEdgeSetup& e) { return e.edge == wall.edge; });
+    if (open) return 0;
+    cell.cut_by_wall(wall.point[0] - x[i], wall.point[1] - y[i], wall.normal[0], wall.normal[1]);
+  }
+  // The nearest twelve first, in order: they cut the cell down to about its size, so most of
+  // the others (in any order) only compare.
+  const auto by_distance = [](const CellGenerator& a, const CellGenerator& b) { return a.r2 < b.r2; };
+  const auto nearest = generators.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(12, generators.size()));
+  std::nth_element(generators.begin(), nearest, generators.end(), by_distance);
+  std::sort(generators.begin(), nearest, by_distance);
+  const real w_i = V[i] / std::numbers::pi;
+  for (const auto& [r2, j] : generators) {
+    cell.cut_by_neighbour(x[j] - x[i], y[j] - y[i], w_i, V[j] / std::numbers::pi);
+    if (cell.empty()) return 0;
+  }
+  return cell.closed() ? cell.area() : 0;
 }
 
 void RegionModel::set_eddy_viscosity() {
@@ -1047,7 +1134,7 @@ void RegionModel::pass_rates() {
   const real *zb = store_.data(f_.zb), *P = store_.data(f_.P), *phi = store_.data(f_.phi);
   const real *gx = store_.data(f_.gx), *gy = store_.data(f_.gy);
   const real *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore);
-  const real* div = store_.data(f_.div);
+  const real *div = store_.data(f_.div), *fill_error = store_.data(f_.fill_error);
   real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
   const real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
   const real* nud = store_.data(f_.nud);
@@ -1085,6 +1172,8 @@ void RegionModel::pass_rates() {
     const real bound = 0.5 * d[i] * c[i] / h[i];
     if (zone > 0 && diffusion < -bound && !regions_[region_of(i)].bed->is_flat())
       dddt[i] = -d[i] * div[i] + diffusion + zone * (-bound - diffusion);
+    // The depth's consistency with the arrangement (pass_kernel_moments; header).
+    if (config_.depth_consistency > 0) dddt[i] += config_.depth_consistency * c[i] / h[i] * d[i] * fill_error[i];
   });
 }
 
@@ -1148,8 +1237,21 @@ void RegionModel::summation_depth() {
 }
 
 void RegionModel::compute_pair_passes() {
-  if (config_.simd) pass_kernel_moments<real_batch>();
-  else pass_kernel_moments<real>();
+  // The depth's consistency is worked out every other step (a step makes two pair passes): it
+  // relaxes over about 1 / depth_consistency steps of c / h, 25-50 steps, and the passes between
+  // keep the fill error last found. 2D dam break (dambreak_channel_2d, 2 threads): 10.9 s off;
+  // 15.1 / 12.9 / 12.0 s working it out every step / other step / fourth step, centreline error
+  // 0.0158 / 0.0158 / 0.0176 m.
+  if (config_.depth_consistency > 0 && pair_passes_++ % 4 == 0) {
+    if (config_.simd) pass_kernel_moments<real_batch, true>();
+    else pass_kernel_moments<real, true>();
+    // This pass's cells are the next pass's (each particle's sums read its neighbours' cells).
+    const std::size_t n = store_.size();
+    std::copy_n(store_.data(f_.cell_next), n, store_.data(f_.cell));
+  } else {
+    if (config_.simd) pass_kernel_moments<real_batch, false>();
+    else pass_kernel_moments<real, false>();
+  }
   if (has_mirror_) refresh_mirror_ghosts(true);
   if (config_.turbulent()) {
     set_eddy_viscosity();

@@ -8,12 +8,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "sphswe/core/error.hpp"
+#include "sphswe/geometry/power_cell.hpp"
 #include "sphswe/swe2d/region_model.hpp"
 #include "support/analytic_solutions.hpp"
 #include "support/case_runner.hpp"
@@ -89,6 +91,53 @@ TEST_CASE("2D wet dam break in a walled channel: depth uniform across the width"
     MESSAGE("x = " << x << " m: depth across " << lo << " .. " << hi << " m, spread " << 100 * spread << " %");
     CHECK(spread <= 0.01);
   }
+}
+
+/// Median over the 1 m side's particles between the contact and the bore (t = 10 s: x = 578-593
+/// m, exact contact 573.4 m, bore 598.2 m), 2 m or more from the walls, of the depth over the
+/// depth their Voronoi cells hold (m / cell, the cells worked out here among the water alone).
+double compressed_family_depth_ratio(const sim::Model& model) {
+  const ParticleStore& store = model.store();
+  const FieldRegistry& fields = store.registry();
+  const real *x = store.data(fields.require("x")), *y = store.data(fields.require("y"));
+  const real *d = store.data(fields.require("d")), *m = store.data(fields.require("m"));
+  const real* kind = store.data(fields.require("kind"));
+  std::vector<std::size_t> water;
+  for (std::size_t i = 0; i < store.size(); ++i)
+    if (kind[i] == 0 && x[i] > 560 && x[i] < 610) water.push_back(i);
+  std::vector<double> ratios;
+  for (std::size_t i : water) {
+    if (m[i] > 1.5 || x[i] < 578 || x[i] > 593 || y[i] < 2 || y[i] > 18) continue;
+    geometry::PowerCell cell(2.0);
+    for (std::size_t j : water)
+      if (j != i && std::abs(x[j] - x[i]) < 2 && std::abs(y[j] - y[i]) < 2) cell.cut_by_neighbour(x[j] - x[i], y[j] - y[i], 0, 0);
+    if (cell.closed()) ratios.push_back(d[i] / (m[i] / cell.area()));
+  }
+  REQUIRE(ratios.size() > 500);
+  std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
+  return ratios[ratios.size() / 2];
+}
+
+// MODEL.md section 3, trap (b): a bore's particles come out of it with a continuity depth their
+// spacing does not hold. physics.depth_consistency_2d ties the depth to the arrangement
+// (swe2d/region_model.hpp); without it the 1 m side's particles stand about 9 % too deep.
+TEST_CASE("2D dam break: with the depth's consistency on, the bore's particles keep the depth their cells hold") {
+  const std::vector<std::string> common = {"time.end=10", "output.frames=false", "profile[0].times=[10.0]",
+                                           "profile[1].times=[10.0]", "profile[2].times=[10.0]", "profile[3].times=[10.0]"};
+  auto with = [&](const std::string& gamma) {
+    std::vector<std::string> overrides = common;
+    overrides.push_back("physics.depth_consistency_2d=" + gamma);
+    return overrides;
+  };
+  const auto off = run_case("dambreak_channel_2d", with("0"));
+  const auto on = run_case("dambreak_channel_2d", with("0.1"));
+  const double ratio_off = compressed_family_depth_ratio(off.model()), ratio_on = compressed_family_depth_ratio(on.model());
+  MESSAGE("2D dam break at t = 10 s, the 1 m side's particles behind the bore: depth over the depth their cells hold "
+          << ratio_off << " by continuity alone, " << ratio_on << " with the consistency (gamma 0.1); "
+          << off.summary.wall_seconds << " / " << on.summary.wall_seconds << " s wall");
+  CHECK(std::abs(ratio_on - 1) <= 0.02);
+  CHECK(std::abs(ratio_on - 1) < std::abs(ratio_off - 1));
+  CHECK(std::abs(on.summary.worst_relative_closure) <= 1e-12);
 }
 
 TEST_CASE("2D cylindrical dam break on a dry bed: profiles against Rodriguez-Paz & Bonet") {

@@ -21,6 +21,17 @@
 //     on a sloping bed it drains at most half the depth per c / h. As an option, depth by
 //     summation d_i = sum_j m_j W_ij(h_i) with Newton iterations on h_i (Rodriguez-Paz & Bonet
 //     2005; Vacondio et al. 2012).
+//   * optionally (physics.depth_consistency_2d = gamma > 0; off by default), the depth tied to
+//     the particles' arrangement (MODEL.md section 3, trap b): continuity alone lets a bore's
+//     particles leave it with a depth their spacing does not hold (the 2D dam break's 1 m side,
+//     compressed four-fold along the flow: 4.13 m by continuity, 3.79 m by their cells). Each
+//     moving particle's depth relaxes at gamma c_i / h_i towards what its neighbourhood's cells
+//     hold: Dd_i/Dt += gamma (c_i / h_i) d_i (sum_j W_ij V_j / sum_j W_ij cell_j - 1), over the
+//     neighbours with a closed power cell (geometry/power_cell.hpp: the Laguerre cell among the
+//     water within 2 h, w = V / pi, closed by the nearest wall's line; none next to an open edge
+//     or at an edge of the water). The same kernel weights on both sums, so how well the kernel
+//     samples a stretched arrangement cancels. Off at rest (the rest switch, squared) and at
+//     edges; the volume m is untouched. Worked out every other step (compute_pair_passes).
 //   * pressure, the 1D model's formula in vector form (P = g d^2 / 2):
 //       -(V_j / d_i) [2 psi_i P_i + g w_ij (level*_j - level*_i)] L_ij grad W_ij(h_ij),
 //     which with psi = 1, w = d_ij and L_ij = I / lbar_ij is the conservative (P_i + P_j) / (d_i d_j) form on a flat
@@ -173,6 +184,9 @@ struct Solver2DConfig : sim::SchemeConfig {
   /// Turbulence closure nu_t = eddy_viscosity + elder_coefficient u* d, u* = sqrt(g) n |U| / d^(1/6)
   /// (physics.eddy_viscosity_2d, physics.elder_coefficient_2d; both 0: none).
   real eddy_viscosity = 0, elder_coefficient = 0;
+  /// Rate (in units of c / h) at which the depth relaxes to the depth the particles' arrangement
+  /// implies (physics.depth_consistency_2d; 0: off). See the header.
+  real depth_consistency = 0;
   bool turbulent() const noexcept { return eddy_viscosity > 0 || elder_coefficient > 0; }
 };
 
@@ -220,6 +234,7 @@ class RegionModel final : public sim::Model {
     FieldId m, inv_lbar, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, corner, speed;  // cold
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
     FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
+    FieldId cell, cell_next, fill_error;  // cold: the depth's consistency with the arrangement
   };
   const Fields& fields() const noexcept { return f_; }
 
@@ -234,8 +249,16 @@ class RegionModel final : public sim::Model {
   // their mean, so the sums are the same bit for bit.
   template <class T>
   void pass_wall_state();
-  template <class T>
+  template <class T, bool Consistent>
   void pass_kernel_moments();
+  struct CellGenerator {
+    real r2;          ///< squared distance from the particle
+    std::uint32_t j;  ///< its index
+  };
+  /// Area of particle i's power cell among `generators`, closed by the nearest wall; 0 if it is
+  /// not closed (geometry/power_cell.hpp).
+  real power_cell_area(std::size_t i, std::span<CellGenerator> generators) const;
+  static constexpr std::size_t max_cell_generators = 96;
   template <class T, bool Turbulent>
   void pass_rates();
   void set_eddy_viscosity();
@@ -291,6 +314,7 @@ class RegionModel final : public sim::Model {
   Fields f_{};
   NeighbourSearch search_;
   real h_cap_ = 0;
+  std::uint64_t pair_passes_ = 0;  ///< compute_pair_passes calls (the depth's consistency takes every other)
   real lattice_inv_lbar_ = 1;  ///< 1 / lbar of a full lattice support (sph/lattice_renormalisation.hpp); dummies and buffers take A = I / it
   real min_split_volume_ = 0;
   std::vector<std::vector<bool>> mirror_walls_;  ///< per region, per wall: mirror ghosts?
