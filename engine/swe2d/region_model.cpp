@@ -919,7 +919,7 @@ void RegionModel::pass_wall_state() {
   });
 }
 
-template <class T, bool Consistent>
+template <class T, RegionModel::Consistency Consistent>
 void RegionModel::pass_kernel_moments() {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
@@ -951,9 +951,10 @@ void RegionModel::pass_kernel_moments() {
     for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       moment_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j), load_at<T>(v, j),
                   load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), lanes);
-      if constexpr (Consistent) {
+      if constexpr (Consistent != Consistency::off)
         fill_pair(fill, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(h, j), load_at<T>(cell, j),
                   load_at<T>(region, j), lanes);
+      if constexpr (Consistent == Consistency::fill_and_cells) {
         const T rx = load_at<T>(x, j) - pi.x, ry = load_at<T>(y, j) - pi.y, r2 = rx * rx + ry * ry, k = load_at<T>(kind, j);
         unsigned bits = lane_bits(lanes && r2 < T(cell_reach * cell_reach) && r2 > T(0) && load_at<T>(region, j) == pi.region &&
                                   (k == T(fluid_kind) || k == T(mirror_kind)));
@@ -968,7 +969,7 @@ void RegionModel::pass_kernel_moments() {
         }
       }
     });
-    if constexpr (Consistent) cell_next[i] = power_cell_area(i, std::span(generators.data(), generator_count));
+    if constexpr (Consistent == Consistency::fill_and_cells) cell_next[i] = power_cell_area(i, std::span(generators.data(), generator_count));
     const real mxx = horizontal_sum(acc.mxx), mxy = horizontal_sum(acc.mxy), myy = horizontal_sum(acc.myy);
     // M is about the identity inside the water and about half of it at a straight edge; where it
     // is ill-conditioned (a filament, a corner of a few particles) the isotropic part only.
@@ -1071,7 +1072,7 @@ void RegionModel::pass_kernel_moments() {
     // and they pair up (cases/thacker_2d/README.md); at rest it is off all the same.
     const real kept = regions_[region_of(i)].bed->is_flat() ? regulariser : std::max(regulariser, real(0.3));
     phi[i] = config_.hybrid_pressure ? ratio * ratio * kept : real(1);
-    if constexpr (Consistent) {
+    if constexpr (Consistent != Consistency::off) {
       // The depth's consistency with the arrangement (header): inside moving water only, so a
       // lake at rest stays exactly at rest and an edge (no closed cells) is left alone.
       const real cells = horizontal_sum(fill.cell);
@@ -1237,20 +1238,25 @@ void RegionModel::summation_depth() {
 }
 
 void RegionModel::compute_pair_passes() {
-  // The depth's consistency is worked out every other step (a step makes two pair passes): it
-  // relaxes over about 1 / depth_consistency steps of c / h, 25-50 steps, and the passes between
-  // keep the fill error last found. 2D dam break (dambreak_channel_2d, 2 threads): 10.9 s off;
-  // 15.1 / 12.9 / 12.0 s working it out every step / other step / fourth step, centreline error
-  // 0.0158 / 0.0158 / 0.0176 m.
-  if (config_.depth_consistency > 0 && pair_passes_++ % 4 == 0) {
-    if (config_.simd) pass_kernel_moments<real_batch, true>();
-    else pass_kernel_moments<real, true>();
-    // This pass's cells are the next pass's (each particle's sums read its neighbours' cells).
-    const std::size_t n = store_.size();
-    std::copy_n(store_.data(f_.cell_next), n, store_.data(f_.cell));
+  // The depth's consistency: the fill error every pass, the cells every other step (a step makes
+  // two pair passes; each pass reads the cells the last one found). A fill error kept between
+  // passes over-corrects where the relaxation is fast: Thacker's bowl (c / h about 40 / s)
+  // read a mean depth error of 1.17 % of h0 with it kept for two steps, 0.63 % for one, 0.56 %
+  // worked out every pass (1.05 % off). 2D dam break (dambreak_channel_2d, 2 threads): 10.9 s
+  // off, 15.1 / 12.9 s with the cells every step / every other step.
+  if (config_.depth_consistency > 0) {
+    const bool cells = pair_passes_++ % 4 == 0;
+    if (cells) {
+      if (config_.simd) pass_kernel_moments<real_batch, Consistency::fill_and_cells>();
+      else pass_kernel_moments<real, Consistency::fill_and_cells>();
+      std::copy_n(store_.data(f_.cell_next), store_.size(), store_.data(f_.cell));
+    } else {
+      if (config_.simd) pass_kernel_moments<real_batch, Consistency::fill>();
+      else pass_kernel_moments<real, Consistency::fill>();
+    }
   } else {
-    if (config_.simd) pass_kernel_moments<real_batch, false>();
-    else pass_kernel_moments<real, false>();
+    if (config_.simd) pass_kernel_moments<real_batch, Consistency::off>();
+    else pass_kernel_moments<real, Consistency::off>();
   }
   if (has_mirror_) refresh_mirror_ghosts(true);
   if (config_.turbulent()) {

@@ -249,7 +249,10 @@ class RegionModel final : public sim::Model {
   // their mean, so the sums are the same bit for bit.
   template <class T>
   void pass_wall_state();
-  template <class T, bool Consistent>
+  /// What pass_kernel_moments does for the depth's consistency: nothing, the fill error from
+  /// the cells the last pass found, or that and the cells for the next passes.
+  enum class Consistency { off, fill, fill_and_cells };
+  template <class T, Consistency Consistent>
   void pass_kernel_moments();
   struct CellGenerator {
     real r2;          ///< squared distance from the particle
