@@ -255,7 +255,10 @@ CASES = [
         metric="centreline mean |d - d_Stoker| [m], t = 20 s",
         error=lambda run: stoker_error(run, "centreline"),
         curves=[
-            Curve("dummy walls, continuity", {"region[0].wall": "dummy"}, [4.0, 2.0, 1.0, 0.5]),
+            Curve("dummy walls, continuity", {"region[0].wall": "dummy", "physics.depth_consistency_2d": "0"},
+                  [4.0, 2.0, 1.0, 0.5]),
+            Curve("dummy walls, continuity + consistency", {"region[0].wall": "dummy", "physics.depth_consistency_2d": "0.1"},
+                  [4.0, 2.0, 1.0, 0.5]),
             Curve("mirror walls, continuity", {"region[0].wall": "mirror"}, [4.0, 2.0, 1.0, 0.5]),
             Curve("dummy walls, summation", {"region[0].wall": "dummy", "physics.depth_method": "summation"},
                   [5.0, 4.0, 2.0, 1.0], quick=[5.0, 4.0]),
@@ -269,8 +272,12 @@ CASES = [
         metric="mean |d - d_exact| / h0 [%] over the wet disc, 3 periods",
         error=lambda run: thacker_error(run, "through_centre"),
         curves=[
-            Curve("continuity", {"physics.depth_method": "continuity"}, [0.08, 0.04, 0.02, 0.01]),
-            Curve("summation", {"physics.depth_method": "summation"}, [0.16, 0.08, 0.04, 0.02], quick=[0.16, 0.08]),
+            Curve("continuity", {"physics.depth_method": "continuity", "physics.depth_consistency_2d": "0"},
+                  [0.08, 0.04, 0.02, 0.01]),
+            Curve("continuity + consistency (the case's)",
+                  {"physics.depth_method": "continuity", "physics.depth_consistency_2d": "0.1"}, [0.08, 0.04, 0.02, 0.01]),
+            Curve("summation", {"physics.depth_method": "summation", "physics.depth_consistency_2d": "0"},
+                  [0.16, 0.08, 0.04, 0.02], quick=[0.16, 0.08]),
         ],
     ),
     CaseSpec(

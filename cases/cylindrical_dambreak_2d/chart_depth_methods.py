@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Charts accuracy against cost for the two depth methods on the cylindrical dam break:
-depth by the continuity equation (the default) and by kernel summation with Newton iterations
-on h (the peer method, SWE-SPHysics / PySPH), at several spacings. For each run it prints the
+"""Charts accuracy against cost for the depth methods on the cylindrical dam break: depth by
+the continuity equation alone, the same tied to the particles' arrangement
+(physics.depth_consistency_2d = 0.1, the case's setting), and by kernel summation with Newton
+iterations on h (the peer method, SWE-SPHysics / PySPH), at several spacings. For each run it prints the
 mean |d - reference| over the three reference profiles (t = 0.1, 0.2, 0.3 s), the wall time and
 the particle count, and writes error-vs-wall-time to OUT/depth_methods.png.
 
@@ -22,14 +23,18 @@ here = os.path.dirname(os.path.abspath(__file__))
 case = os.path.join(here, "case.toml")
 reference_dir = os.path.join(here, "..", "..", "tests", "data", "pysph_swe")
 
-runs = {"continuity": [0.04, 0.02, 0.01], "summation": [0.04, 0.02, 0.01]}
+# name: (depth_method, depth_consistency_2d), spacings
+runs = {"continuity": (("continuity", "0"), [0.04, 0.02, 0.01]),
+        "continuity + consistency": (("continuity", "0.1"), [0.04, 0.02, 0.01]),
+        "summation": (("summation", "0"), [0.04, 0.02, 0.01])}
 results = {}
-print("%-11s %8s %10s %10s %12s" % ("method", "spacing", "particles", "wall s", "mean error"))
-for method, spacings in runs.items():
+print("%-24s %8s %10s %10s %12s" % ("method", "spacing", "particles", "wall s", "mean error"))
+for method, ((depth_method, consistency), spacings) in runs.items():
     for dx in spacings:
-        out = os.path.join(out_root, "%s_%g" % (method, dx))
+        out = os.path.join(out_root, "%s_%g" % (method.replace(" + ", "_"), dx))
         subprocess.run([sphswe, "run", case, "--out", out, "--quiet", "--threads", threads,
-                        "--set", "physics.depth_method=" + method, "--set", "region[0].spacing=%g" % dx,
+                        "--set", "physics.depth_method=" + depth_method,
+                        "--set", "physics.depth_consistency_2d=" + consistency, "--set", "region[0].spacing=%g" % dx,
                         "--set", "output.frames=false"], check=True)
         errors = []
         for k, tag in ((1, "0.100"), (2, "0.200"), (3, "0.300")):
@@ -40,7 +45,7 @@ for method, spacings in runs.items():
         summary = json.load(open(os.path.join(out, "summary.json")))
         error = float(np.mean(errors))
         results.setdefault(method, []).append((summary["wall_time_s"], error, dx))
-        print("%-11s %8g %10d %10.2f %10.4f m" % (method, dx, summary["particles_2d"], summary["wall_time_s"], error))
+        print("%-24s %8g %10d %10.2f %10.4f m" % (method, dx, summary["particles_2d"], summary["wall_time_s"], error))
 
 plt.figure(figsize=(6, 4.5))
 for method, points in results.items():

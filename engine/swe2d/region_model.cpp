@@ -1244,7 +1244,8 @@ void RegionModel::compute_pair_passes() {
   // read a mean depth error of 1.17 % of h0 with it kept for two steps, 0.63 % for one, 0.56 %
   // worked out every pass (1.05 % off). 2D dam break (dambreak_channel_2d, 2 threads): 10.9 s
   // off, 15.1 / 12.9 s with the cells every step / every other step.
-  if (config_.depth_consistency > 0) {
+  // (By summation the depth is the kernel sum's: nothing to relax.)
+  if (config_.depth_consistency > 0 && !config_.depth_by_summation) {
     const bool cells = pair_passes_++ % 4 == 0;
     if (cells) {
       if (config_.simd) pass_kernel_moments<real_batch, Consistency::fill_and_cells>();

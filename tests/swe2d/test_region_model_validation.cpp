@@ -65,12 +65,12 @@ TEST_CASE("2D wet dam break in a walled channel: Stoker on the centreline") {
   CHECK(std::abs(run.summary.worst_relative_closure) <= 1e-12);
 }
 
-// Open item of the 2D issue: x = 650 m is in the contact between the 10 m-side particles
-// (3.93 m deep) and the 1 m-side particles compressed four-fold along the channel only, whose
-// continuity depth leaves the bore about 4% high (h = 2.6 spacings along the flow; the 1D model
-// does the same at that ratio). The interface wanders across the width, so the depth there
-// varies by a few percent (cases/dambreak_channel_2d/README.md). The check stays at the
-// issue's 1% and is reported, not hidden (may_fail).
+// Open item of the 2D issue: x = 650 m is in the contact between the 10 m-side particles and
+// the 1 m-side particles, which interleave over 637-654 m across the width (10 : 1 volumes), so
+// the depth there varies by a few percent; at x = 600 m the walls stand about 1.5 % below the
+// centreline (the pressure regulariser's tensor renormalisation; with continuity alone the 1 m
+// side's depth, 4 % high, hid part of it). cases/dambreak_channel_2d/README.md. The check stays
+// at the issue's 1 % and is reported, not hidden (may_fail).
 TEST_CASE("2D wet dam break in a walled channel: depth uniform across the width" * doctest::may_fail()) {
   const auto& run = dambreak_channel_run();
   const sim::Model& model = run.model();
