@@ -135,9 +135,19 @@ struct MomentSums {
   T ex = T(0), ey = T(0), shepard = T(0);
 };
 
-template <class T, class Mask>
+/// Pass 1, with the depth's consistency on: over the neighbours with a closed power cell, the
+/// kernel-weighted sums of their plan areas V_j = m_j / d_j and of their cells' areas. The same
+/// weights on both, so how well the kernel samples the arrangement (a stretched lattice's sum
+/// of W is off by 3-16 %) cancels in their ratio.
+template <class T>
+struct FillSums {
+  T area = T(0), cell = T(0);
+};
+
+template <bool Fill, class T, class Mask>
 inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& xj, const T& yj, const T& Vj,
-                        const T& uj, const T& vj, const T& hj, const T& levelj, const T& regionj, const Mask& lanes) {
+                        const T& uj, const T& vj, const T& hj, const T& levelj, const T& regionj, FillSums<T>& fill,
+                        const T& cellj, const Mask& lanes) {
   const T rx = i.x - xj, ry = i.y - yj;
   const T r = xsimd::sqrt(rx * rx + ry * ry);
   const T inv_hbar = T(2) / (i.h + hj);
@@ -159,26 +169,13 @@ inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& xj, 
   acc.gly += VF * ry * dl;
   acc.ex += VFbar * rx;  // sum V_j grad W_ij: zero inside, points into the water at an edge
   acc.ey += VFbar * ry;
-  acc.shepard += select(use, Vj * Kernel::value(r, inv_hbar), T(0));
-}
-
-/// Pass 1, with the depth's consistency on: over the neighbours with a closed power cell, the
-/// kernel-weighted sums of their plan areas V_j = m_j / d_j and of their cells' areas. The same
-/// weights on both, so how well the kernel samples the arrangement (a stretched lattice's sum
-/// of W is off by 3-16 %) cancels in their ratio.
-template <class T>
-struct FillSums {
-  T area = T(0), cell = T(0);
-};
-
-template <class T, class Mask>
-inline void fill_pair(FillSums<T>& acc, const ParticleI<T>& i, const T& xj, const T& yj, const T& Vj, const T& hj,
-                      const T& cellj, const T& regionj, const Mask& lanes) {
-  const T rx = i.x - xj, ry = i.y - yj;
-  const T r = xsimd::sqrt(rx * rx + ry * ry);
-  const T w = select(lanes && same_region(i.region, regionj) && cellj > T(0), Kernel::value(r, T(2) / (i.h + hj)), T(0));
-  acc.area += w * Vj;
-  acc.cell += w * cellj;
+  const T w = Kernel::value(r, inv_hbar);
+  acc.shepard += select(use, Vj * w, T(0));
+  if constexpr (Fill) {
+    const T wc = select(use && cellj > T(0), w, T(0));
+    fill.area += wc * Vj;
+    fill.cell += wc * cellj;
+  }
 }
 
 /// Pass 2 (fluid): level diffusion, pressure (pair-renormalised and raw), viscosity.
@@ -949,11 +946,10 @@ void RegionModel::pass_kernel_moments() {
     std::size_t generator_count = 0;
     const real cell_reach = Kernel::support * h[i];
     for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
-      moment_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j), load_at<T>(v, j),
-                  load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), lanes);
-      if constexpr (Consistent != Consistency::off)
-        fill_pair(fill, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(h, j), load_at<T>(cell, j),
-                  load_at<T>(region, j), lanes);
+      constexpr bool with_fill = Consistent != Consistency::off;
+      moment_pair<with_fill>(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j),
+                             load_at<T>(v, j), load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), fill,
+                             with_fill ? load_at<T>(cell, j) : T(0), lanes);
       if constexpr (Consistent == Consistency::fill_and_cells) {
         const T rx = load_at<T>(x, j) - pi.x, ry = load_at<T>(y, j) - pi.y, r2 = rx * rx + ry * ry, k = load_at<T>(kind, j);
         unsigned bits = lane_bits(lanes && r2 < T(cell_reach * cell_reach) && r2 > T(0) && load_at<T>(region, j) == pi.region &&
@@ -962,14 +958,18 @@ void RegionModel::pass_kernel_moments() {
         alignas(64) real r2_lanes[batch_width<T>];
         if constexpr (std::is_same_v<T, real>) r2_lanes[0] = r2;
         else r2.store_aligned(r2_lanes);
-        while (bits != 0 && generator_count < max_cell_generators) {
+        while (bits != 0) {
           const unsigned lane = static_cast<unsigned>(std::countr_zero(bits));
           bits &= bits - 1;
-          generators[generator_count++] = {r2_lanes[lane], static_cast<std::uint32_t>(j + lane)};
+          if (generator_count < max_cell_generators) generators[generator_count] = {r2_lanes[lane], static_cast<std::uint32_t>(j + lane)};
+          ++generator_count;  // past max_cell_generators: no cell (below)
         }
       }
     });
-    if constexpr (Consistent == Consistency::fill_and_cells) cell_next[i] = power_cell_area(i, std::span(generators.data(), generator_count));
+    // More generators than the buffer holds (a large particle among many small ones, at a
+    // contact of unequal volumes): its nearest might be missing, so it has no cell.
+    if constexpr (Consistent == Consistency::fill_and_cells)
+      cell_next[i] = generator_count <= max_cell_generators ? power_cell_area(i, std::span(generators.data(), generator_count)) : 0;
     const real mxx = horizontal_sum(acc.mxx), mxy = horizontal_sum(acc.mxy), myy = horizontal_sum(acc.myy);
     // M is about the identity inside the water and about half of it at a straight edge; where it
     // is ill-conditioned (a filament, a corner of a few particles) the isotropic part only.

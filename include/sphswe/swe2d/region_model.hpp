@@ -31,7 +31,8 @@
 //     water within 2 h, w = V / pi, closed by the nearest wall's line; none next to an open edge
 //     or at an edge of the water). The same kernel weights on both sums, so how well the kernel
 //     samples a stretched arrangement cancels. Off at rest (the rest switch, squared) and at
-//     edges; the volume m is untouched. Worked out every other step (compute_pair_passes).
+//     edges; the volume m is untouched. The sums every pass, the cells every other step
+//     (compute_pair_passes).
 //   * pressure, the 1D model's formula in vector form (P = g d^2 / 2):
 //       -(V_j / d_i) [2 psi_i P_i + g w_ij (level*_j - level*_i)] L_ij grad W_ij(h_ij),
 //     which with psi = 1, w = d_ij and L_ij = I / lbar_ij is the conservative (P_i + P_j) / (d_i d_j) form on a flat
@@ -261,7 +262,7 @@ class RegionModel final : public sim::Model {
   /// Area of particle i's power cell among `generators`, closed by the nearest wall; 0 if it is
   /// not closed (geometry/power_cell.hpp).
   real power_cell_area(std::size_t i, std::span<CellGenerator> generators) const;
-  static constexpr std::size_t max_cell_generators = 96;
+  static constexpr std::size_t max_cell_generators = 128;
   template <class T, bool Turbulent>
   void pass_rates();
   void set_eddy_viscosity();
@@ -317,7 +318,7 @@ class RegionModel final : public sim::Model {
   Fields f_{};
   NeighbourSearch search_;
   real h_cap_ = 0;
-  std::uint64_t pair_passes_ = 0;  ///< compute_pair_passes calls (the depth's consistency takes every other)
+  std::uint64_t pair_passes_ = 0;  ///< compute_pair_passes calls (the depth's consistency finds cells on every fourth)
   real lattice_inv_lbar_ = 1;  ///< 1 / lbar of a full lattice support (sph/lattice_renormalisation.hpp); dummies and buffers take A = I / it
   real min_split_volume_ = 0;
   std::vector<std::vector<bool>> mirror_walls_;  ///< per region, per wall: mirror ghosts?
