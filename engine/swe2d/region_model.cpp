@@ -86,8 +86,8 @@ FieldRegistry make_registry() {
   cold("qx", "m", "mirror ghosts: midpoint of parent and image (on the mirror line, or the corner)");
   cold("qy", "m", "mirror ghosts: see qx");
   cold("wall_a", "m/s^2", "|acceleration| from repellent walls");
-  cold("cell", "m^2", "area of the particle's power cell (geometry/power_cell.hpp) as the last pair pass found it; 0: none closed or depth_consistency off");
-  cold("cell_next", "m^2", "the power cell this pass finds");
+  cold("cell", "1", "area of the particle's power cell (geometry/power_cell.hpp) over its own area V, when last found; 0: none closed or depth_consistency off");
+  cold("cell_next", "1", "the same, found by this pass");
   cold("fill_error", "1", "sum W V_j / sum W cell_j - 1 over the neighbours with a closed cell, times the rest switch and (1 - one_sided)");
   return r;
 }
@@ -172,8 +172,11 @@ inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& xj, 
   const T w = Kernel::value(r, inv_hbar);
   acc.shepard += select(use, Vj * w, T(0));
   if constexpr (Fill) {
-    const T wc = select(use && cellj > T(0), w, T(0));
-    fill.area += wc * Vj;
+    // cellj is the cell's area over the particle's own area when it was found: the cell now, had
+    // it only followed the depth since, is cellj V_j (so a cell found a step ago does not lag
+    // a breathing flow's volume changes).
+    const T wc = select(use && cellj > T(0), w * Vj, T(0));
+    fill.area += wc;
     fill.cell += wc * cellj;
   }
 }
@@ -969,7 +972,7 @@ void RegionModel::pass_kernel_moments() {
     // More generators than the buffer holds (a large particle among many small ones, at a
     // contact of unequal volumes): its nearest might be missing, so it has no cell.
     if constexpr (Consistent == Consistency::fill_and_cells)
-      cell_next[i] = generator_count <= max_cell_generators ? power_cell_area(i, std::span(generators.data(), generator_count)) : 0;
+      cell_next[i] = generator_count <= max_cell_generators ? power_cell_area(i, std::span(generators.data(), generator_count)) / V[i] : 0;
     const real mxx = horizontal_sum(acc.mxx), mxy = horizontal_sum(acc.mxy), myy = horizontal_sum(acc.myy);
     // M is about the identity inside the water and about half of it at a straight edge; where it
     // is ill-conditioned (a filament, a corner of a few particles) the isotropic part only.
@@ -1239,11 +1242,12 @@ void RegionModel::summation_depth() {
 
 void RegionModel::compute_pair_passes() {
   // The depth's consistency: the fill error every pass, the cells every other step (a step makes
-  // two pair passes; each pass reads the cells the last one found). A fill error kept between
-  // passes over-corrects where the relaxation is fast: Thacker's bowl (c / h about 40 / s)
-  // read a mean depth error of 1.17 % of h0 with it kept for two steps, 0.63 % for one, 0.56 %
-  // worked out every pass (1.05 % off). 2D dam break (dambreak_channel_2d, 2 threads): 10.9 s
-  // off, 15.1 / 12.9 s with the cells every step / every other step.
+  // two pair passes; each pass reads the cells last found, carried since in proportion to each
+  // particle's area). Cells taken as found instead lagged a breathing flow's volume changes:
+  // Thacker's bowl at 0.01 m read 0.74 % of h0 with them every other step, 0.40 % every step,
+  // 0.26 % every pass (0.43 % off); carried, 0.28 % every other step. 2D dam break
+  // (dambreak_channel_2d, 2 threads): 10.9 s off, 15.1 / 12.5 s with the cells every step /
+  // every other step.
   // (By summation the depth is the kernel sum's: nothing to relax.)
   if (config_.depth_consistency > 0 && !config_.depth_by_summation) {
     const bool cells = pair_passes_++ % 4 == 0;

@@ -32,7 +32,8 @@
 //     or at an edge of the water). The same kernel weights on both sums, so how well the kernel
 //     samples a stretched arrangement cancels. Off at rest (the rest switch, squared) and at
 //     edges; the volume m is untouched. The sums every pass, the cells every other step
-//     (compute_pair_passes).
+//     (compute_pair_passes), each cell carried in between in proportion to its particle's V (a
+//     cell kept as found would lag a compressing or expanding flow).
 //   * pressure, the 1D model's formula in vector form (P = g d^2 / 2):
 //       -(V_j / d_i) [2 psi_i P_i + g w_ij (level*_j - level*_i)] L_ij grad W_ij(h_ij),
 //     which with psi = 1, w = d_ij and L_ij = I / lbar_ij is the conservative (P_i + P_j) / (d_i d_j) form on a flat
