@@ -257,9 +257,11 @@ CASES = [
         curves=[
             Curve("dummy walls, continuity", {"region[0].wall": "dummy", "physics.depth_consistency_2d": "0"},
                   [4.0, 2.0, 1.0, 0.5]),
-            Curve("dummy walls, continuity + consistency", {"region[0].wall": "dummy", "physics.depth_consistency_2d": "0.1"},
+            Curve("dummy walls, continuity + consistency (the case's)",
+                  {"region[0].wall": "dummy", "physics.depth_consistency_2d": "0.1"},
                   [4.0, 2.0, 1.0, 0.5]),
-            Curve("mirror walls, continuity", {"region[0].wall": "mirror"}, [4.0, 2.0, 1.0, 0.5]),
+            Curve("mirror walls, continuity + consistency (the case's)",
+                  {"region[0].wall": "mirror", "physics.depth_consistency_2d": "0.1"}, [4.0, 2.0, 1.0, 0.5]),
             Curve("dummy walls, summation", {"region[0].wall": "dummy", "physics.depth_method": "summation"},
                   [5.0, 4.0, 2.0, 1.0], quick=[5.0, 4.0]),
         ],

@@ -932,6 +932,10 @@ void RegionModel::pass_kernel_moments() {
   const real* cell = store_.data(f_.cell);
   real *cell_next = store_.data(f_.cell_next), *fill_error = store_.data(f_.fill_error);
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
+    // Only water has a cell: a particle that left it (water crossing into an open boundary's
+    // buffer) must not lend its last one to its neighbours' sums.
+    if constexpr (Consistent == Consistency::fill_and_cells)
+      if (kind[i] != fluid_kind) cell_next[i] = 0;
     if (kind[i] != fluid_kind) return;
     ParticleI<T> pi{};
     pi.x = T(x[i]);
