@@ -1095,12 +1095,10 @@ real RegionModel::power_cell_area(std::size_t i, std::span<CellGenerator> genera
   // spacing, would cut a stretched particle's cell short of the wall).
   // An open edge has water beyond it (the buffers, which are not generators): a cell there is
   // left open.
-  const RegionSetup& setup = regions_[region_of(i)];
-  const geometry::Domain::WallHit wall = setup.domain->nearest_wall({x[i], y[i]});
+  const std::size_t r = region_of(i);
+  const geometry::Domain::WallHit wall = regions_[r].domain->nearest_wall({x[i], y[i]});
   if (wall.distance < Kernel::support * h[i]) {
-    const bool open = wall.wall == 0 && std::any_of(setup.open_edges.begin(), setup.open_edges.end(),
-                                                     [&](const OpenEdgeSetup& e) { return e.edge == wall.edge; });
-    if (open) return 0;
+    if (wall.wall == 0 && is_open_edge(r, wall.edge)) return 0;
     cell.cut_by_wall(wall.point[0] - x[i], wall.point[1] - y[i], wall.normal[0], wall.normal[1]);
   }
   // The nearest twelve first, in order: they cut the cell down to about its size, so most of
@@ -1655,11 +1653,9 @@ void RegionModel::place_open_boundary_walls(std::size_t r) {
     if (seg.region != r) continue;
     for (bool at_start : {true, false}) {
       // The wall meeting the open edge at this vertex, continued straight beyond the vertex.
-      const geometry::Edge& wall = outer.edges()[at_start ? (seg.edge + edges - 1) % edges : (seg.edge + 1) % edges];
-      if (std::any_of(segments_.begin(), segments_.end(), [&](const OpenSegment& o) {
-            return o.region == r && o.edge == (at_start ? (seg.edge + edges - 1) % edges : (seg.edge + 1) % edges);
-          }))
-        continue;  // two open edges meet: no wall between them
+      const std::size_t neighbour = at_start ? (seg.edge + edges - 1) % edges : (seg.edge + 1) % edges;
+      const geometry::Edge& wall = outer.edges()[neighbour];
+      if (is_open_edge(r, neighbour)) continue;  // two open edges meet: no wall between them
       const geometry::Point vertex = at_start ? seg.start
                                               : geometry::Point{seg.start[0] + seg.length * seg.tangent[0],
                                                                 seg.start[1] + seg.length * seg.tangent[1]};
@@ -1715,6 +1711,11 @@ int RegionModel::segment_at(std::size_t region, geometry::Point p, real& along, 
     }
   }
   return best;
+}
+
+bool RegionModel::is_open_edge(std::size_t region, std::size_t edge) const noexcept {
+  return std::any_of(segments_.begin(), segments_.end(),
+                     [&](const OpenSegment& o) { return o.region == region && o.edge == edge; });
 }
 
 bool RegionModel::crossed_open_edge(std::size_t region, geometry::Point p) const noexcept {

@@ -303,6 +303,8 @@ class RegionModel final : public sim::Model {
   /// `along` and `beyond` are p's coordinates along the edge and out of the water.
   int segment_at(std::size_t region, geometry::Point p, real& along, real& beyond) const noexcept;
   bool crossed_open_edge(std::size_t region, geometry::Point p) const noexcept;
+  /// Whether edge `edge` of region `region`'s outline is an open boundary (segments_).
+  bool is_open_edge(std::size_t region, std::size_t edge) const noexcept;
   /// Shepard sums over the fluid of region r at p (and its buffers with `with_buffer`): depth,
   /// velocity, weight, largest h.
   struct FluidSample {
