@@ -367,29 +367,32 @@ void ReachModel::derive_particle_state() {
   const real g = config_.gravity;
   const real h_limit = std::min(h_cap_, search_.h_limit());
   const std::size_t n = store_.size();
+  // The field pointers are taken once: the section queries are calls the compiler cannot see
+  // through, so in the loop it re-derived every pointer after each of them.
+  const real *sg = store_.data(f_.sg), *A = store_.data(f_.A), *m = store_.data(f_.m), *reach = store_.data(f_.reach);
+  real *s_out = store_.data(f_.s), *blend_k = store_.data(f_.blend_k), *blend_t = store_.data(f_.blend_t);
+  real *d_out = store_.data(f_.d), *B_out = store_.data(f_.B), *zb_out = store_.data(f_.zb);
+  real *level = store_.data(f_.level), *c = store_.data(f_.c), *radius = store_.data(f_.radius), *h = store_.data(f_.h);
+  const bool by_summation = config_.depth_by_summation;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const std::size_t r = reach_of(i);
-      const Reach& reach = *reaches_[r].reach;
-      const StationSeries& sections = reach.sections();
-      const real s = store_.data(f_.sg)[i] - offset_[r];
+      const auto r = static_cast<std::size_t>(reach[i]);
+      const StationSeries& sections = reaches_[r].reach->sections();
+      const real s = sg[i] - offset_[r];
       const SectionBlend blend = sections.blend_at(s);
-      const real A = store_.data(f_.A)[i];
-      const real d = sections.depth_of_area(blend, A);
+      const real d = sections.depth_of_area(blend, A[i]);
       const real B = std::max(sections.top_width(blend, d), real(1e-12));
       const real zb = bed_at(r, blend, s);
-      store_.data(f_.s)[i] = s;
-      store_.data(f_.blend_k)[i] = static_cast<real>(blend.k);
-      store_.data(f_.blend_t)[i] = blend.t;
-      store_.data(f_.d)[i] = d;
-      store_.data(f_.B)[i] = B;
-      store_.data(f_.zb)[i] = zb;
-      store_.data(f_.level)[i] = zb + d;
-      store_.data(f_.c)[i] = std::sqrt(g * A / B);
-      store_.data(f_.radius)[i] = sections.hydraulic_radius(blend, d);
-      if (!config_.depth_by_summation)
-        store_.data(f_.h)[i] =
-            std::min(std::max(config_.h_factor * store_.data(f_.m)[i] / A, h_floor_[r]), h_limit);
+      s_out[i] = s;
+      blend_k[i] = static_cast<real>(blend.k);
+      blend_t[i] = blend.t;
+      d_out[i] = d;
+      B_out[i] = B;
+      zb_out[i] = zb;
+      level[i] = zb + d;
+      c[i] = std::sqrt(g * A[i] / B);
+      radius[i] = sections.hydraulic_radius(blend, d);
+      if (!by_summation) h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[r]), h_limit);
     }
   });
 }
@@ -532,6 +535,13 @@ void ReachModel::pass_kernel_moments() {
   const real* h = store_.data(f_.h);
   const real* c = store_.data(f_.c);
   const real* level = store_.data(f_.level);
+  const real *d = store_.data(f_.d), *role = store_.data(f_.role), *reach = store_.data(f_.reach);
+  const real *blend_k = store_.data(f_.blend_k), *blend_t = store_.data(f_.blend_t);
+  // Outputs through pointers taken once (the per-particle section queries are calls the
+  // compiler cannot see through: it re-derived each store pointer after them).
+  real *one_sided_out = store_.data(f_.one_sided), *shore_out = store_.data(f_.shore);
+  real *inv_l_out = store_.data(f_.inv_l), *inv_lbar_out = store_.data(f_.inv_lbar), *div_out = store_.data(f_.div);
+  real *grad_level_out = store_.data(f_.grad_level), *phi_out = store_.data(f_.phi), *P_out = store_.data(f_.P);
   const real g = config_.gravity;
   GhostSums<MomentSums<real>>& ghost = scratch_->ghost_moments;
   ghost.start(store_.size());
@@ -563,7 +573,7 @@ void ReachModel::pass_kernel_moments() {
     // Rest switch: the regulariser (the conservative form's P_i term) fades out where the
     // water is at rest, with a flat surface (|u|/c and h |d level/ds| / d both below
     // rest_threshold); there the level-difference form is exactly balanced.
-    const real d_i = std::max(store_.data(f_.d)[i], real(1e-12));
+    const real d_i = std::max(d[i], real(1e-12));
     real departure = std::max(std::abs(u[i]) / std::max(c[i], real(1e-12)), h[i] * std::abs(grad_level) / d_i);
     // At an edge of the water (a one-sided neighbourhood) the regulariser pushes outwards, as
     // pressure into a void. Where the bed a kernel support ahead rises above the level the
@@ -582,21 +592,21 @@ void ReachModel::pass_kernel_moments() {
     // says edge unless the Shepard sum is full (a bore, where spacing changes fast).
     const real one_sided = std::max(std::clamp((real(0.9) - shepard) / real(0.3), real(0), real(1)),
                                     shepard < real(0.97) ? edge_side : real(0));
-    store_.data(f_.one_sided)[i] = one_sided;
+    one_sided_out[i] = one_sided;
     real regulariser = 1;
     if (config_.hybrid_pressure && edge_side > 0) {
-      const std::size_t r = reach_of(i);
+      const auto r = static_cast<std::size_t>(reach[i]);
       const Reach& reach_i = *reaches_[r].reach;
       const real ahead = std::clamp(sg[i] - offset_[r] - std::copysign(2 * h[i], edge), real(0), reach_i.length());
       const real open = std::clamp((level[i] - reach_i.bed(ahead)) / d_i, real(0), real(1));
       departure = std::max(departure, edge_side * open);
       regulariser = (1 - edge_side) + edge_side * open;
     }
-    store_.data(f_.shore)[i] = 1 - regulariser;
+    shore_out[i] = 1 - regulariser;
     real buffer_inv_lbar = inv_lbar;
-    if (store_.data(f_.role)[i] != 0) {  // a buffer's far side is no edge of the water
-      store_.data(f_.one_sided)[i] = 0;
-      store_.data(f_.shore)[i] = 0;
+    if (role[i] != 0) {  // a buffer's far side is no edge of the water
+      one_sided_out[i] = 0;
+      shore_out[i] = 0;
       regulariser = 1;
       // A giving interface's lane is re-laid every step as a regular row (relay_giving_lane), but
       // its sums are cut at the strip's far end: lbar down to the 0.8 bound against the row's
@@ -614,15 +624,14 @@ void ReachModel::pass_kernel_moments() {
     // round-off; with the square, round-off (1e-16) stays round-off.
     const real ratio = std::min(departure / config_.rest_threshold, real(1));
     const real phi = config_.hybrid_pressure ? ratio * ratio * regulariser : real(1);
-    const std::size_t reach = reach_of(i);
-    const StationSeries& sections = reaches_[reach].reach->sections();
-    const SectionBlend blend{static_cast<std::uint32_t>(store_.data(f_.blend_k)[i]), store_.data(f_.blend_t)[i]};
-    store_.data(f_.inv_l)[i] = inv_l;
-    store_.data(f_.inv_lbar)[i] = buffer_inv_lbar;
-    store_.data(f_.div)[i] = div_u;
-    store_.data(f_.grad_level)[i] = grad_level;
-    store_.data(f_.phi)[i] = phi;
-    store_.data(f_.P)[i] = g * sections.thrust(blend, store_.data(f_.d)[i]);
+    const StationSeries& sections = reaches_[static_cast<std::size_t>(reach[i])].reach->sections();
+    const SectionBlend blend{static_cast<std::uint32_t>(blend_k[i]), blend_t[i]};
+    inv_l_out[i] = inv_l;
+    inv_lbar_out[i] = buffer_inv_lbar;
+    div_out[i] = div_u;
+    grad_level_out[i] = grad_level;
+    phi_out[i] = phi;
+    P_out[i] = g * sections.thrust(blend, d[i]);
   });
 }
 
