@@ -468,7 +468,11 @@ void RegionModel::place_particles(std::size_t r) {
       for (int a = 0; a < 2; ++a)
         if (const real extent = piece_box[1][a] - piece_box[0][a]; extent > 0)
           fitted[a] = extent / std::max(real(1), std::round(extent / spacing));
-      for (const geometry::Point& p : domain.lattice_points(fitted, piece_box[0], fill, real(0.5) * dx)) {
+      // Half a fitted cell from the walls is the lattice's own first row: a fit a little finer
+      // than dx must not lose it to a clearance of dx / 2 (it did: at dx = 0.35 m the dam break's
+      // 10 m water lost its column along the upstream wall, 70 m^3).
+      const real clearance = real(0.5) * std::min({dx, fitted[0], fitted[1]});
+      for (const geometry::Point& p : domain.lattice_points(fitted, piece_box[0], fill, clearance)) {
         if (last_piece(p) != static_cast<std::ptrdiff_t>(k)) continue;
         const real depth = piece_state(piece, p);
         if (depth > 0) seeds.push_back({p, depth, piece.velocity, fitted});

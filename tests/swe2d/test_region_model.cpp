@@ -392,21 +392,25 @@ TEST_CASE("the equal-mass layout gives every particle the same volume, the spaci
 // initial volume is the polygon's area times its depth. (Unfitted, the shallow piece's 3.16 m
 // lattice from the domain's corner put 6 columns of 6 rows into 20 x 20 m: 360 m^3 for 400.)
 TEST_CASE("the equal-mass layout's pieces hold the water their polygons hold") {
-  RegionModel model({equal_mass_two_depths(40, 20, 1.0, 20, 10.0, 1.0, true)}, Solver2DConfig{});
-  const auto& f = model.fields();
-  const ParticleStore& s = model.store();
-  real deep_volume = 0, shallow_volume = 0, lo = 1e30, hi = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s.data(f.kind)[i] != 0) continue;
-    (s.data(f.x)[i] < 20 ? deep_volume : shallow_volume) += s.data(f.m)[i];
-    lo = std::min(lo, s.data(f.m)[i]);
-    hi = std::max(hi, s.data(f.m)[i]);
+  // At 1 m the pieces' boxes are whole numbers of cells; at 0.36 m the 20 m deep piece takes 56
+  // cells of 0.357 m, finer than the spacing, whose first rows lie nearer the walls than 0.18 m.
+  for (real spacing : {1.0, 0.36}) {
+    RegionModel model({equal_mass_two_depths(40, 20, spacing, 20, 10.0, 1.0, true)}, Solver2DConfig{});
+    const auto& f = model.fields();
+    const ParticleStore& s = model.store();
+    real deep_volume = 0, shallow_volume = 0, lo = 1e30, hi = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (s.data(f.kind)[i] != 0) continue;
+      (s.data(f.x)[i] < 20 ? deep_volume : shallow_volume) += s.data(f.m)[i];
+      lo = std::min(lo, s.data(f.m)[i]);
+      hi = std::max(hi, s.data(f.m)[i]);
+    }
+    MESSAGE("equal-mass pieces at spacing " << spacing << " m: " << deep_volume << " m^3 deep (exact 4000), "
+            << shallow_volume << " m^3 shallow (exact 400); particle volumes " << lo << " .. " << hi << " m^3");
+    CHECK(deep_volume == doctest::Approx(4000).epsilon(1e-12));
+    CHECK(shallow_volume == doctest::Approx(400).epsilon(1e-12));
+    CHECK(hi <= 1.12 * lo);  // still about equal: the fitted cells differ from dx^2 d_max / d by a few per cent
   }
-  MESSAGE("equal-mass pieces: " << deep_volume << " m^3 deep (exact 4000), " << shallow_volume
-          << " m^3 shallow (exact 400); particle volumes " << lo << " .. " << hi << " m^3");
-  CHECK(deep_volume == doctest::Approx(4000).epsilon(1e-12));
-  CHECK(shallow_volume == doctest::Approx(400).epsilon(1e-12));
-  CHECK(hi <= 1.12 * lo);  // still about equal: the fitted cells differ from dx^2 d_max / d by a few per cent
 }
 
 // A dummy must hold the water's state for every fluid particle that reads it: the rates pass
