@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Runs the 2D dam break with each kind of wall (dummy, mirror, repellent) and prints, for each,
-the centreline mean |d - Stoker| at t = 20 s, the middle-state depth and the depth spread across
-the width at x = 400, 600, 650 m (sampled at y = 2..18 m), plus the wall time.
+"""Runs the 2D dam break laid out as a uniform lattice (uniform.toml) with each kind of wall
+(dummy, mirror, repellent) and prints, for each, the centreline mean |d - Stoker| at t = 20 s,
+the middle-state depth and the depth spread across the width at x = 400, 600, 650 m (sampled at
+y = 2..18 m), plus the wall time.
 
 usage: /usr/bin/python3 cases/dambreak_channel_2d/compare_walls.py [build/sphswe] [out-dir]
 """
@@ -9,7 +10,7 @@ import json, math, os, subprocess, sys
 
 sphswe = sys.argv[1] if len(sys.argv) > 1 else "build/sphswe"
 out_root = sys.argv[2] if len(sys.argv) > 2 else "out/compare_walls"
-case = os.path.join(os.path.dirname(os.path.abspath(__file__)), "case.toml")
+case = os.path.join(os.path.dirname(os.path.abspath(__file__)), "uniform.toml")
 g, hl, hr, x0, t = 9.81, 10.0, 1.0, 500.0, 20.0
 
 

@@ -90,6 +90,13 @@ TableSpec build_schema() {
                "particles' arrangement implies (each one's power cell); 0: off, the depth by continuity alone",
                0.0)
           .range(0, 1),
+      real_key("shifting_2d", "1",
+               "2D: particle shifting coefficient A: moving water's particles move by -A h |U| dt grad C "
+               "each step (C = sum_j V_j W_ij; Lind et al. 2012), depth and velocity with them, not at "
+               "edges of the water or across bores; with depth_consistency_2d > 0 (the depth follows the "
+               "moved arrangement) and particles of about equal volume; 0: off",
+               0.0)
+          .range(0, 10),
       real_key("eddy_viscosity_2d", "m^2/s",
                "2D: constant depth-averaged eddy viscosity nu_0 of the turbulence closure "
                "nu_t = nu_0 + elder_coefficient_2d u* d (0 and 0: no closure, the inviscid model)",

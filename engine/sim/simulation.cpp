@@ -269,6 +269,7 @@ std::unique_ptr<swe2d::RegionModel> build_region_model(const io::Params& root) {
   config.regulariser_anisotropy = root.table("physics").real("regulariser_anisotropy_2d");
   config.eddy_viscosity = root.table("physics").real("eddy_viscosity_2d");
   config.depth_consistency = root.table("physics").real("depth_consistency_2d");
+  config.shifting = root.table("physics").real("shifting_2d");
   config.elder_coefficient = root.table("physics").real("elder_coefficient_2d");
 
   std::vector<swe2d::RegionSetup> setups;

@@ -31,6 +31,13 @@ constexpr real fluid_kind = 0, wall_kind = 1, mirror_kind = 2, buffer_kind = 3;
 // (2 h_w) in fluid spacings: the initial lattice keeps half a spacing clear of every wall.
 constexpr real repellent_per_spacing = 8, repellent_range = 0.5;
 
+// Particle shifting stops where the surface changes by more than this fraction of the depth over
+// h (a bore: the 2D dam break's is about 0.4, its rarefaction 0.006). With 0.05 the dam break's
+// contact spread 1.26 % in one of ten runs (output times and CFL varied), with 0.15 in none
+// (largest 0.81 %), with 0.3 the centreline drifted from 0.021 to 0.026 m
+// (cases/dambreak_channel_2d/README.md).
+constexpr real shift_steepness = 0.15;
+
 FieldRegistry make_registry() {
   FieldRegistry r;
   auto hot = [&](const char* name, const char* units, const char* what, real pad = 0, bool out = false) {
@@ -88,6 +95,10 @@ FieldRegistry make_registry() {
   cold("wall_a", "m/s^2", "|acceleration| from repellent walls");
   cold("cell", "1", "area of the particle's power cell (geometry/power_cell.hpp) over its own area V, when last found; 0: none closed or depth_consistency off");
   cold("cell_next", "1", "the same, found by this pass");
+  cold("shift_gx", "1/m", "particle shifting: the kernel sum's gradient grad C = sum_j V_j grad W_ij (own h), x (0: shifting off)");
+  cold("shift_gy", "1/m", "particle shifting: grad C, y");
+  cold("shift_gu", "1/(m s)", "particle shifting: grad C . grad u (renormalised), for the velocity's move with the particle");
+  cold("shift_gv", "1/(m s)", "particle shifting: grad C . grad v");
   cold("fill_error", "1", "sum W V_j / sum W cell_j - 1 over the neighbours with a closed cell, times the rest switch and (1 - one_sided)");
   return r;
 }
@@ -144,6 +155,7 @@ struct MomentSums {
   T axx = T(0), axy = T(0), ayy = T(0);  ///< the same with the pair-mean kernel (its trace: the scalar lbar)
   T gux = T(0), guy = T(0), gvx = T(0), gvy = T(0), glx = T(0), gly = T(0);
   T ex = T(0), ey = T(0), shepard = T(0);
+  T cx = T(0), cy = T(0);  ///< grad C = sum V_j grad W_ij with the own h (particle shifting)
 };
 
 /// Pass 1, with the depth's consistency on: over the neighbours with a closed power cell, the
@@ -155,7 +167,7 @@ struct FillSums {
   T area = T(0), cell = T(0);
 };
 
-template <bool Fill, class T, class Mask>
+template <bool Fill, bool Shift, class T, class Mask>
 inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& xj, const T& yj, const T& Vj,
                         const T& uj, const T& vj, const T& hj, const T& levelj, const T& regionj, FillSums<T>& fill,
                         const T& cellj, const Mask& lanes) {
@@ -180,6 +192,10 @@ inline void moment_pair(MomentSums<T>& acc, const ParticleI<T>& i, const T& xj, 
   acc.gly += VF * ry * dl;
   acc.ex += VFbar * rx;  // sum V_j grad W_ij: zero inside, points into the water at an edge
   acc.ey += VFbar * ry;
+  if constexpr (Shift) {  // the same with the own h: the gradient particle shifting works down
+    acc.cx += VF * rx;
+    acc.cy += VF * ry;
+  }
   const T w = Kernel::value(r, inv_hbar);
   acc.shepard += select(use, Vj * w, T(0));
   if constexpr (Fill) {
@@ -328,6 +344,10 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   f_.cell = reg.require("cell");
   f_.cell_next = reg.require("cell_next");
   f_.fill_error = reg.require("fill_error");
+  f_.shift_gx = reg.require("shift_gx");
+  f_.shift_gy = reg.require("shift_gy");
+  f_.shift_gu = reg.require("shift_gu");
+  f_.shift_gv = reg.require("shift_gv");
 
   if (regions_.empty()) throw InputError("2D model: no region");
   for (std::size_t r = 0; r < regions_.size(); ++r) {
@@ -956,7 +976,7 @@ void RegionModel::pass_wall_state() {
   });
 }
 
-template <class T, RegionModel::Consistency Consistent>
+template <class T, RegionModel::Consistency Consistent, bool Shifting>
 void RegionModel::pass_kernel_moments() {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
@@ -968,6 +988,8 @@ void RegionModel::pass_kernel_moments() {
   real *Axx = store_.data(f_.Axx), *Axy = store_.data(f_.Axy), *Ayy = store_.data(f_.Ayy);
   const real* cell = store_.data(f_.cell);
   real *cell_next = store_.data(f_.cell_next), *fill_error = store_.data(f_.fill_error);
+  real *shift_gx = store_.data(f_.shift_gx), *shift_gy = store_.data(f_.shift_gy);
+  real *shift_gu = store_.data(f_.shift_gu), *shift_gv = store_.data(f_.shift_gv);
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     // Only water has a cell: a particle that left it (water crossing into an open boundary's
     // buffer) must not lend its last one to its neighbours' sums.
@@ -991,7 +1013,7 @@ void RegionModel::pass_kernel_moments() {
     const real cell_reach = Kernel::support * h[i];
     for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
       constexpr bool with_fill = Consistent != Consistency::off;
-      moment_pair<with_fill>(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j),
+      moment_pair<with_fill, Shifting>(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j),
                              load_at<T>(v, j), load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), fill,
                              with_fill ? load_at<T>(cell, j) : T(0), lanes);
       if constexpr (Consistent == Consistency::fill_and_cells) {
@@ -1033,6 +1055,14 @@ void RegionModel::pass_kernel_moments() {
     const real gux = horizontal_sum(acc.gux), guy = horizontal_sum(acc.guy);
     const real gvx = horizontal_sum(acc.gvx), gvy = horizontal_sum(acc.gvy);
     div[i] = ixx * gux + ixy * (guy + gvx) + iyy * gvy;
+    if constexpr (Shifting) {
+      const real cx = horizontal_sum(acc.cx), cy = horizontal_sum(acc.cy);
+      shift_gx[i] = cx;
+      shift_gy[i] = cy;
+      // grad u = M (gux, guy), grad v = M (gvx, gvy), each dotted with grad C.
+      shift_gu[i] = cx * (ixx * gux + ixy * guy) + cy * (ixy * gux + iyy * guy);
+      shift_gv[i] = cx * (ixx * gvx + ixy * gvy) + cy * (ixy * gvx + iyy * gvy);
+    }
     const real glx = horizontal_sum(acc.glx), gly = horizontal_sum(acc.gly);
     gx[i] = ixx * glx + ixy * gly;
     gy[i] = ixy * glx + iyy * gly;
@@ -1288,19 +1318,22 @@ void RegionModel::compute_pair_passes() {
   // (dambreak_channel_2d, 2 threads): 10.9 s off, 15.1 / 12.5 s with the cells every step /
   // every other step.
   // (By summation the depth is the kernel sum's: nothing to relax.)
+  // Each combination is its own instantiation, so what is off costs nothing in the pair loop.
+  const auto moments = [this]<Consistency Consistent>() {
+    const bool shifting = config_.shifting > 0;
+    if (config_.simd) shifting ? pass_kernel_moments<real_batch, Consistent, true>() : pass_kernel_moments<real_batch, Consistent, false>();
+    else shifting ? pass_kernel_moments<real, Consistent, true>() : pass_kernel_moments<real, Consistent, false>();
+  };
   if (config_.depth_consistency > 0 && !config_.depth_by_summation) {
     const bool cells = pair_passes_++ % 4 == 0;
     if (cells) {
-      if (config_.simd) pass_kernel_moments<real_batch, Consistency::fill_and_cells>();
-      else pass_kernel_moments<real, Consistency::fill_and_cells>();
+      moments.template operator()<Consistency::fill_and_cells>();
       std::copy_n(store_.data(f_.cell_next), store_.size(), store_.data(f_.cell));
     } else {
-      if (config_.simd) pass_kernel_moments<real_batch, Consistency::fill>();
-      else pass_kernel_moments<real, Consistency::fill>();
+      moments.template operator()<Consistency::fill>();
     }
   } else {
-    if (config_.simd) pass_kernel_moments<real_batch, Consistency::off>();
-    else pass_kernel_moments<real, Consistency::off>();
+    moments.template operator()<Consistency::off>();
   }
   if (has_mirror_) refresh_mirror_ghosts(true);
   if (config_.turbulent()) {
@@ -1409,7 +1442,51 @@ void RegionModel::correct(real dt) {
       if (!config_.depth_by_summation) d[i] = d0[i] * std::exp(std::clamp(dt * dddt[i] / d[i], -std::numbers::ln2, std::numbers::ln2));
     }
   });
+  if (config_.shifting > 0) shift_particles(dt);
   reflect_at_walls();
+}
+
+void RegionModel::shift_particles(real dt) {
+  // Fickian particle shifting (Lind et al. 2012, J. Comput. Phys. 231:1499) with the
+  // coefficient A h |U| dt (Skillen et al. 2013, Comput. Methods Appl. Mech. Eng. 265:163):
+  // dr_i = -A h_i |U_i| dt grad C_i, C = sum_j V_j W_ij, so a lattice that the flow has
+  // compressed or stretched unevenly relaxes as the water moves (a lake at rest: no shift).
+  // Depth and velocity move with the particle to first order (the level by its renormalised
+  // slope, the bed exactly); the volume m is untouched, so the ledger is as it was.
+  // Not at an edge of the water or a shore (one_sided, shore), and not across a bore: where
+  // the surface changes by more than shift_steepness of the depth over h, a first-order move
+  // across the jump would carry the depth with it.
+  const std::size_t n = store_.size();
+  const real A = config_.shifting;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
+    real *x = store_.data(f_.x), *y = store_.data(f_.y), *u = store_.data(f_.u), *v = store_.data(f_.v), *d = store_.data(f_.d);
+    const real *h = store_.data(f_.h), *kind = store_.data(f_.kind), *zb = store_.data(f_.zb);
+    const real *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore);
+    const real *gx = store_.data(f_.gx), *gy = store_.data(f_.gy);
+    const real *shift_gx = store_.data(f_.shift_gx), *shift_gy = store_.data(f_.shift_gy);
+    const real *shift_gu = store_.data(f_.shift_gu), *shift_gv = store_.data(f_.shift_gv);
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      if (kind[i] != fluid_kind) continue;
+      const real steepness = h[i] * planar_length(gx[i], gy[i]) / std::max(d[i], real(1e-12));
+      const real smooth = std::clamp(1 - steepness / shift_steepness, real(0), real(1));
+      const real weight = (1 - one_sided[i]) * (1 - shore[i]) * smooth;
+      // dr = -scale grad C, at most a tenth of h in one step.
+      real scale = A * h[i] * planar_length(u[i], v[i]) * dt * weight;
+      const real gradient = planar_length(shift_gx[i], shift_gy[i]);
+      if (!(scale * gradient > 0)) continue;
+      scale = std::min(scale, real(0.1) * h[i] / gradient);
+      const real sx = -scale * shift_gx[i], sy = -scale * shift_gy[i];
+      const Bed2D& bed = *regions_[region_of(i)].bed;
+      const real level = zb[i] + d[i] + sx * gx[i] + sy * gy[i];
+      const real zb_new = bed.is_flat() ? zb[i] : bed.elevation(x[i] + sx, y[i] + sy);
+      if (!(level - zb_new > real(0.5) * d[i])) continue;  // the move would drain the particle: none
+      x[i] += sx;
+      y[i] += sy;
+      d[i] = level - zb_new;
+      u[i] -= scale * shift_gu[i];
+      v[i] -= scale * shift_gv[i];
+    }
+  });
 }
 
 void RegionModel::reflect_at_walls() {

@@ -135,7 +135,7 @@ TEST_CASE("the divergence of a linear velocity field is exact inside the water")
 
 namespace {
 
-void check_simd_matches_scalar(bool turbulent) {
+void check_simd_matches_scalar(bool turbulent, bool shifting = false) {
   RegionSetup setup = box_setup(10, 6, 0.25, {{BedFeature2D::Kind::gaussian, {5, 3}, 0.2, 1.0}});
   InitialWater2D deep, shallow;
   deep.level = 1.0;
@@ -151,6 +151,8 @@ void check_simd_matches_scalar(bool turbulent) {
       c->elder_coefficient = 0.5;
     }
   }
+  if (shifting)
+    for (Solver2DConfig* c : {&simd_config, &scalar_config}) c->shifting = 1;
   RegionModel a({setup}, simd_config), b({setup}, scalar_config);
   a.initialise();
   b.initialise();
@@ -170,8 +172,12 @@ void check_simd_matches_scalar(bool turbulent) {
     scale = std::max(scale, std::abs(a.store().data(f.dudt)[i]));
     worst = std::max(worst, std::abs(a.store().data(f.dudt)[i] - b.store().data(f.dudt)[*j]));
     worst = std::max(worst, std::abs(a.store().data(f.dvdt)[i] - b.store().data(f.dvdt)[*j]));
+    if (shifting)  // the shift's gradient, scaled as an acceleration (1/m x g h)
+      for (FieldId shift : {f.shift_gx, f.shift_gy})
+        worst = std::max(worst, 2.5 * std::abs(a.store().data(shift)[i] - b.store().data(shift)[*j]));
   }
   MESSAGE("SIMD vs scalar after 5 steps" << std::string(turbulent ? ", with the turbulence closure" : "")
+          << std::string(shifting ? ", with particle shifting" : "")
           << ": worst acceleration difference " << worst << " m/s^2 (scale " << scale << ")");
   CHECK(scale > 0.1);
   CHECK(worst <= 1e-9 * scale);
@@ -182,6 +188,7 @@ void check_simd_matches_scalar(bool turbulent) {
 TEST_CASE("SIMD and scalar pair passes give the same rates") {
   SUBCASE("inviscid") { check_simd_matches_scalar(false); }
   SUBCASE("with the turbulence closure") { check_simd_matches_scalar(true); }
+  SUBCASE("with particle shifting") { check_simd_matches_scalar(false, true); }
 }
 
 TEST_CASE("a lake at rest over a Gaussian bump and a step stays exactly at rest, with each kind of wall") {
@@ -437,6 +444,102 @@ TEST_CASE("every dummy wall particle a fluid particle reads holds water, even be
   MESSAGE("dummies read by fluid particles within their own 2 h: " << read << " pairs, " << dry << " of them dry");
   CHECK(read > 1000);
   CHECK(dry == 0);
+}
+
+namespace {
+
+/// A 20 m x 20 m block of 1 m deep water (spacing 0.5 m) at one end of a 40 m x 20 m box with
+/// mirror walls, moving as a block at 1 m/s over the dry rest, every particle jittered by up to
+/// 0.1 m, gravity 1e-6 m/s^2 so that no pressure acts: without shifting it moves rigidly. Over
+/// the particles more than 4 m inside the block, after `steps` steps: the spread (standard
+/// deviation over mean) of the distance from each to its nearest neighbour, and the depths'
+/// extremes.
+struct Arrangement {
+  real spread = 0, lowest = 0, highest = 0;
+};
+
+Arrangement jittered_block(real shifting, int steps) {
+  RegionSetup setup = box_setup(40, 20, 0.5);
+  setup.walls = {WallSetup{WallKind::mirror, false}};
+  InitialWater2D water;
+  water.depth = 1.0;
+  water.velocity = {1.0, 0.0};
+  water.polygon = geometry::Outline({{0, 0}, {20, 0}, {20, 20}, {0, 20}});
+  setup.initial = {water};
+  Solver2DConfig config;
+  config.gravity = 1e-6;
+  config.shifting = shifting;
+  RegionModel model({setup}, config);
+  ParticleStore& s = model.store();
+  const auto& f = model.fields();
+  std::mt19937 random(5);
+  std::uniform_real_distribution<real> jitter(-0.1, 0.1);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.data(f.kind)[i] == 0) {
+      s.data(f.x)[i] += jitter(random);
+      s.data(f.y)[i] += jitter(random);
+    }
+  model.initialise();
+  real time = 0;
+  for (int k = 0; k < steps; ++k) {
+    const real dt = model.stable_dt(0.8);
+    model.step(dt);
+    time += dt;
+  }
+  const real *x = s.data(f.x), *y = s.data(f.y), *d = s.data(f.d), *kind = s.data(f.kind);
+  std::vector<real> nearest;
+  Arrangement a{0, 1e30, 0};
+  const real x_shift = 1.0 * time;  // in the block's own frame
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (kind[i] != 0 || x[i] - x_shift < 4 || x[i] - x_shift > 16 || y[i] < 4 || y[i] > 16) continue;
+    a.lowest = std::min(a.lowest, d[i]);
+    a.highest = std::max(a.highest, d[i]);
+    real best = 1e30;
+    for (std::size_t j = 0; j < s.size(); ++j)
+      if (j != i && kind[j] == 0) best = std::min(best, std::hypot(x[j] - x[i], y[j] - y[i]));
+    nearest.push_back(best);
+  }
+  real mean = 0, square = 0;
+  for (real r : nearest) mean += r / static_cast<real>(nearest.size());
+  for (real r : nearest) square += (r - mean) * (r - mean) / static_cast<real>(nearest.size());
+  a.spread = std::sqrt(square) / mean;
+  return a;
+}
+
+}  // namespace
+
+// Particle shifting (physics.shifting_2d): moving water's particles move down the kernel sum's
+// gradient, so an uneven arrangement evens out as the water moves, the depth and velocity
+// carried with them; water at rest is left exactly where it is.
+TEST_CASE("particle shifting evens out a jittered arrangement as the water moves, and leaves a lake at rest alone") {
+  const Arrangement start = jittered_block(0, 0), rigid = jittered_block(0, 10), shifted = jittered_block(1, 10);
+  MESSAGE("jittered block at 1 m/s, nearest-neighbour spread: " << start.spread << " at the start, after 10 steps "
+          << rigid.spread << " without shifting, " << shifted.spread << " with; depths " << shifted.lowest << " .. "
+          << shifted.highest << " m");
+  CHECK(rigid.spread == doctest::Approx(start.spread).epsilon(0.02));  // no pressure: a rigid block
+  CHECK(shifted.spread < 0.5 * start.spread);
+  CHECK(shifted.lowest > 0.999);  // a flat surface: the depth moved with a particle stays the water's
+  CHECK(shifted.highest < 1.001);
+
+  RegionSetup lake = box_setup(12, 12, 0.4, {{BedFeature2D::Kind::gaussian, {6, 6}, 0.3, 1.0}});
+  InitialWater2D water;
+  water.level = 1.0;
+  lake.initial = {water};
+  Solver2DConfig config;
+  config.shifting = 1;
+  RegionModel model({lake}, config);
+  model.initialise();
+  const std::vector<real> x0(model.store().data(model.fields().x), model.store().data(model.fields().x) + model.store().size());
+  for (int k = 0; k < 100; ++k) model.step(model.stable_dt(0.8));
+  const Extremes e = extremes(model, 1.0);
+  const real* x = model.store().data(model.fields().x);
+  real moved = 0;
+  for (std::size_t i = 0; i < x0.size(); ++i) moved = std::max(moved, std::abs(x[i] - x0[i]));
+  MESSAGE("lake at rest over a bump with shifting, 100 steps: max |U| " << e.max_speed << " m/s, max |level - 1| "
+          << e.max_level_change << " m, largest move " << moved << " m");
+  CHECK(e.max_speed <= 1e-10);
+  CHECK(e.max_level_change <= 1e-10);
+  CHECK(moved == 0);
 }
 
 namespace {

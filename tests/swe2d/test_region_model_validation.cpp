@@ -40,13 +40,20 @@ std::vector<std::array<double, 2>> read_reference(const std::string& file) {
 
 }  // namespace
 
-/// The 2D dam break at spacing 1 m, run once for the two tests below.
+/// The 2D dam break at spacing 1 m (cases/dambreak_channel_2d/case.toml: equal particle volumes,
+/// mirror walls, particle shifting), run once for the two tests below.
 const testing::CaseRun& dambreak_channel_run() {
   static const testing::CaseRun run = run_case("dambreak_channel_2d");
   return run;
 }
 
-/// The same laid out with equal particle volumes (cases/dambreak_channel_2d/equal_mass.toml).
+/// The same as a uniform lattice with dummy walls and no shifting (uniform.toml).
+const testing::CaseRun& dambreak_channel_uniform_run() {
+  static const testing::CaseRun run = run_case("dambreak_channel_2d", {}, "uniform.toml");
+  return run;
+}
+
+/// The same with equal particle volumes, dummy walls and no shifting (equal_mass.toml).
 const testing::CaseRun& dambreak_channel_equal_mass_run() {
   static const testing::CaseRun run = run_case("dambreak_channel_2d", {}, "equal_mass.toml");
   return run;
@@ -94,23 +101,34 @@ std::vector<double> dambreak_spreads(const testing::CaseRun& run) {
 }
 
 TEST_CASE("2D wet dam break in a walled channel: Stoker on the centreline") {
-  check_dambreak_centreline(dambreak_channel_run(), "spacing 1 m");
+  check_dambreak_centreline(dambreak_channel_run(), "equal-mass layout (spacing 1 m in the 10 m water), mirror walls, shifting");
 }
 
-// Open item of the 2D issue: x = 650 m is in the contact between the 10 m-side particles and
-// the 1 m-side particles, which interleave over 637-654 m across the width (10 : 1 volumes), so
-// the depth there varies by a few percent; at x = 600 m the walls stand about 1 % below the
-// centreline, one phase of a wall-to-centre pattern that the walls seed at the dam in the first
-// seconds and that changes sign along the channel (cases/dambreak_channel_2d/README.md, "The wall
-// rows"). The check stays at the issue's 1 % and is reported, not hidden (may_fail).
-TEST_CASE("2D wet dam break in a walled channel: depth uniform across the width" * doctest::may_fail()) {
+// The particles that the rarefaction stretches 2.5 : 1 along the flow and the bore compresses
+// 4 : 1 relax towards an even arrangement as they move (particle shifting), so no pattern across
+// the width grows from them (cases/dambreak_channel_2d/README.md, "Particle shifting").
+TEST_CASE("2D wet dam break in a walled channel: depth uniform across the width") {
   for (double spread : dambreak_spreads(dambreak_channel_run())) CHECK(spread <= 0.01);
 }
 
-// Equal volumes (spacing 1 m in the 10 m water, 3.16 m in the 1 m water): the families no longer
-// interleave at the contact. Binding on the centreline; across the width the walls still stand
-// 1-3 % low at 650 m (the figure swings with the output times: 1.5-3.1 % over three runs), so
-// that check is reported (may_fail), as above.
+TEST_CASE("2D wet dam break, uniform lattice with dummy walls: Stoker on the centreline") {
+  check_dambreak_centreline(dambreak_channel_uniform_run(), "uniform lattice at 1 m, dummy walls");
+}
+
+// Without shifting and with 10 : 1 volumes at the contact: x = 650 m is in the contact between
+// the 10 m-side particles and the 1 m-side particles, which interleave over 637-654 m across the
+// width, so the depth there varies by a few percent; at x = 600 m the walls stand about 1 % below
+// the centreline, one phase of a wall-to-centre pattern that the walls seed at the dam in the
+// first seconds and that changes sign along the channel (cases/dambreak_channel_2d/README.md,
+// "The wall rows"). The check stays at the issue's 1 % and is reported (may_fail).
+TEST_CASE("2D wet dam break, uniform lattice with dummy walls: depth uniform across the width" * doctest::may_fail()) {
+  for (double spread : dambreak_spreads(dambreak_channel_uniform_run())) CHECK(spread <= 0.01);
+}
+
+// Equal volumes (spacing 1 m in the 10 m water, 3.16 m in the 1 m water) with dummy walls and no
+// shifting: the families no longer interleave at the contact. Binding on the centreline; across
+// the width the walls still stand 1-3 % low at 650 m (the figure swings with the output times:
+// 1.5-3.1 % over three runs), so that check is reported (may_fail), as above.
 TEST_CASE("2D wet dam break, equal-mass layout: Stoker on the centreline") {
   check_dambreak_centreline(dambreak_channel_equal_mass_run(), "equal-mass layout, spacing 1 m in the 10 m water");
 }
@@ -155,8 +173,8 @@ TEST_CASE("2D dam break: with the depth's consistency on, the bore's particles k
     overrides.push_back("physics.depth_consistency_2d=" + gamma);
     return overrides;
   };
-  const auto off = run_case("dambreak_channel_2d", with("0"));
-  const auto on = run_case("dambreak_channel_2d", with("0.1"));
+  const auto off = run_case("dambreak_channel_2d", with("0"), "uniform.toml");
+  const auto on = run_case("dambreak_channel_2d", with("0.1"), "uniform.toml");
   const double ratio_off = compressed_family_depth_ratio(off.model()), ratio_on = compressed_family_depth_ratio(on.model());
   MESSAGE("2D dam break at t = 10 s, the 1 m side's particles behind the bore: depth over the depth their cells hold "
           << ratio_off << " by continuity alone, " << ratio_on << " with the consistency (gamma 0.1); "

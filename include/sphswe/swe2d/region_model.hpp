@@ -34,6 +34,19 @@
 //     edges; the volume m is untouched. The sums every pass, the cells every other step
 //     (compute_pair_passes), each cell carried in between in proportion to its particle's V (a
 //     cell kept as found would lag a compressing or expanding flow).
+//   * optionally (physics.shifting_2d = A > 0; off by default), Fickian particle shifting (Lind
+//     et al. 2012; the coefficient A h |U| dt of Skillen et al. 2013): after each step a moving
+//     water particle moves by dr = -A h_i |U_i| dt grad C_i, C = sum_j V_j W_ij (own h; every
+//     neighbour counts, walls' dummies and ghosts included), at most h_i / 10, its depth and
+//     velocity moved with it to first order (level by its renormalised slope, the bed exactly,
+//     U by its renormalised gradient); m is untouched. Off at edges of the water and shores
+//     (one_sided, shore), fading out where h |grad level| / d passes 0.15 (a bore), so nothing is
+//     carried across a jump; a lake at rest is not moved. A flow that compresses or stretches a
+//     lattice along one direction (a dam break's rarefied water 2.5 : 1, its shocked water
+//     1 : 4) leaves nothing to even it out across; the shift does, as the water moves. With the
+//     depth's consistency (the depth follows the moved arrangement) and particles of about one
+//     volume: across a contact of 10 : 1 volumes it mixes the families (the dam break's uniform
+//     lattice: 23 % across the width at the contact). cases/dambreak_channel_2d/README.md.
 //   * pressure, the 1D model's formula in vector form (P = g d^2 / 2):
 //       -(V_j / d_i) [2 psi_i P_i + g w_ij (level*_j - level*_i)] L_ij grad W_ij(h_ij),
 //     which with psi = 1, w = d_ij and L_ij = I / lbar_ij is the conservative (P_i + P_j) / (d_i d_j) form on a flat
@@ -191,6 +204,9 @@ struct Solver2DConfig : sim::SchemeConfig {
   /// Rate (in units of c / h) at which the depth relaxes to the depth the particles' arrangement
   /// implies (physics.depth_consistency_2d; 0: off). See the header.
   real depth_consistency = 0;
+  /// Particle shifting coefficient A (physics.shifting_2d; 0: off): moving water's particles
+  /// move by -A h |U| dt grad C each step. See the header.
+  real shifting = 0;
   bool turbulent() const noexcept { return eddy_viscosity > 0 || elder_coefficient > 0; }
 };
 
@@ -239,6 +255,7 @@ class RegionModel final : public sim::Model {
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
     FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
     FieldId cell, cell_next, fill_error;  // cold: the depth's consistency with the arrangement
+    FieldId shift_gx, shift_gy, shift_gu, shift_gv;  // cold: particle shifting
   };
   const Fields& fields() const noexcept { return f_; }
 
@@ -256,7 +273,8 @@ class RegionModel final : public sim::Model {
   /// What pass_kernel_moments does for the depth's consistency: nothing, the fill error from
   /// the cells the last pass found, or that and the cells for the next passes.
   enum class Consistency { off, fill, fill_and_cells };
-  template <class T, Consistency Consistent>
+  /// Shifting: also grad C and its products with the velocity gradient (shift_particles).
+  template <class T, Consistency Consistent, bool Shifting>
   void pass_kernel_moments();
   struct CellGenerator {
     real r2;          ///< squared distance from the particle
@@ -278,6 +296,7 @@ class RegionModel final : public sim::Model {
   void predict(real dt);
   void correct(real dt);
   void reflect_at_walls();
+  void shift_particles(real dt);
   /// An open edge: geometry, columns, the boundary state per column, conveyors, totals.
   struct OpenSegment {
     std::size_t region = 0, edge = 0;
