@@ -99,6 +99,8 @@ FieldRegistry make_registry() {
   cold("shift_gy", "1/m", "particle shifting: grad C, y");
   cold("shift_gu", "1/(m s)", "particle shifting: grad C . grad u (renormalised), for the velocity's move with the particle");
   cold("shift_gv", "1/(m s)", "particle shifting: grad C . grad v");
+  cold("shift_edge", "1", "particle shifting: shore as the last pass left it, read by the neighbours in the next");
+  cold("shift_weight", "1", "particle shifting: how much of the shift the particle takes (0 at an edge, at or within 2 h of a shore, across a bore)");
   cold("fill_error", "1", "sum W V_j / sum W cell_j - 1 over the neighbours with a closed cell, times the rest switch and (1 - one_sided)");
   return r;
 }
@@ -348,6 +350,8 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   f_.shift_gy = reg.require("shift_gy");
   f_.shift_gu = reg.require("shift_gu");
   f_.shift_gv = reg.require("shift_gv");
+  f_.shift_edge = reg.require("shift_edge");
+  f_.shift_weight = reg.require("shift_weight");
 
   if (regions_.empty()) throw InputError("2D model: no region");
   for (std::size_t r = 0; r < regions_.size(); ++r) {
@@ -990,6 +994,13 @@ void RegionModel::pass_kernel_moments() {
   real *cell_next = store_.data(f_.cell_next), *fill_error = store_.data(f_.fill_error);
   real *shift_gx = store_.data(f_.shift_gx), *shift_gy = store_.data(f_.shift_gy);
   real *shift_gu = store_.data(f_.shift_gu), *shift_gv = store_.data(f_.shift_gv);
+  real *shift_edge = store_.data(f_.shift_edge), *shift_weight = store_.data(f_.shift_weight);
+  if constexpr (Shifting) {
+    // The shores as the last pass found them, for the neighbours' zone below (this pass
+    // rewrites shore as it goes).
+    const std::size_t n = store_.size();
+    std::copy_n(shore, n, shift_edge);
+  }
   parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
     // Only water has a cell: a particle that left it (water crossing into an open boundary's
     // buffer) must not lend its last one to its neighbours' sums.
@@ -1007,6 +1018,7 @@ void RegionModel::pass_kernel_moments() {
     pi.region = T(region[i]);
     MomentSums<T> acc;
     FillSums<T> fill;
+    T edge_zone(0);  // shifting: the largest shore weight within 2 h_i
     // The power cell's generators: water (and its mirror images) within 2 h_i, nearest first.
     std::array<CellGenerator, max_cell_generators> generators;  // not zeroed: only the first generator_count are read
     std::size_t generator_count = 0;
@@ -1016,6 +1028,11 @@ void RegionModel::pass_kernel_moments() {
       moment_pair<with_fill, Shifting>(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(u, j),
                              load_at<T>(v, j), load_at<T>(h, j), load_at<T>(level, j), load_at<T>(region, j), fill,
                              with_fill ? load_at<T>(cell, j) : T(0), lanes);
+      if constexpr (Shifting) {
+        const T rx = load_at<T>(x, j) - pi.x, ry = load_at<T>(y, j) - pi.y;
+        const auto near = lanes && rx * rx + ry * ry < T(cell_reach * cell_reach);
+        edge_zone = xsimd::max(edge_zone, select(near, load_at<T>(shift_edge, j), T(0)));
+      }
       if constexpr (Consistent == Consistency::fill_and_cells) {
         const T rx = load_at<T>(x, j) - pi.x, ry = load_at<T>(y, j) - pi.y, r2 = rx * rx + ry * ry, k = load_at<T>(kind, j);
         unsigned bits = lane_bits(lanes && r2 < T(cell_reach * cell_reach) && r2 > T(0) && load_at<T>(region, j) == pi.region &&
@@ -1139,6 +1156,17 @@ void RegionModel::pass_kernel_moments() {
     // Water alone on a slope takes its own (bed) slope, as a shore does.
     regulariser = std::min(regulariser, 1 - alone);
     shore[i] = 1 - regulariser;
+    if constexpr (Shifting) {
+      // Not at an edge of the water or a shore, nor within a kernel support of a shore: there
+      // the kernel sum falls outwards and the shift crowds the shore, whose bed holds the water
+      // (a film of Thacker's bowl so squeezed ran away to 2e13 m). Not across a bore: where the surface changes by more
+      // than shift_steepness of the depth over h a first-order move would carry the depth
+      // across the jump.
+      const real steepness = h[i] * planar_length(gx[i], gy[i]) / d_i;
+      const real smooth = std::clamp(1 - steepness / shift_steepness, real(0), real(1));
+      const real edges = std::max({one_sided[i], shore[i], horizontal_max(edge_zone)});
+      shift_weight[i] = (1 - edges) * smooth;
+    }
     // Quadratic in the departure, so round-off at rest stays round-off (see 1D).
     const real ratio = std::min(departure / config_.rest_threshold, real(1));
     // On a sloping bed a shore keeps 0.3 of the regulariser while the water moves: with none,
@@ -1452,26 +1480,20 @@ void RegionModel::shift_particles(real dt) {
   // dr_i = -A h_i |U_i| dt grad C_i, C = sum_j V_j W_ij, so a lattice that the flow has
   // compressed or stretched unevenly relaxes as the water moves (a lake at rest: no shift).
   // Depth and velocity move with the particle to first order (the level by its renormalised
-  // slope, the bed exactly); the volume m is untouched, so the ledger is as it was.
-  // Not at an edge of the water or a shore (one_sided, shore), and not across a bore: where
-  // the surface changes by more than shift_steepness of the depth over h, a first-order move
-  // across the jump would carry the depth with it.
+  // slope, the bed exactly); the volume m is untouched, so the ledger is as it was. Where it
+  // acts: shift_weight (pass_kernel_moments).
   const std::size_t n = store_.size();
   const real A = config_.shifting;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
     real *x = store_.data(f_.x), *y = store_.data(f_.y), *u = store_.data(f_.u), *v = store_.data(f_.v), *d = store_.data(f_.d);
     const real *h = store_.data(f_.h), *kind = store_.data(f_.kind), *zb = store_.data(f_.zb);
-    const real *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore);
-    const real *gx = store_.data(f_.gx), *gy = store_.data(f_.gy);
+    const real *gx = store_.data(f_.gx), *gy = store_.data(f_.gy), *weight = store_.data(f_.shift_weight);
     const real *shift_gx = store_.data(f_.shift_gx), *shift_gy = store_.data(f_.shift_gy);
     const real *shift_gu = store_.data(f_.shift_gu), *shift_gv = store_.data(f_.shift_gv);
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       if (kind[i] != fluid_kind) continue;
-      const real steepness = h[i] * planar_length(gx[i], gy[i]) / std::max(d[i], real(1e-12));
-      const real smooth = std::clamp(1 - steepness / shift_steepness, real(0), real(1));
-      const real weight = (1 - one_sided[i]) * (1 - shore[i]) * smooth;
       // dr = -scale grad C, at most a tenth of h in one step.
-      real scale = A * h[i] * planar_length(u[i], v[i]) * dt * weight;
+      real scale = A * h[i] * planar_length(u[i], v[i]) * dt * weight[i];
       const real gradient = planar_length(shift_gx[i], shift_gy[i]);
       if (!(scale * gradient > 0)) continue;
       scale = std::min(scale, real(0.1) * h[i] / gradient);

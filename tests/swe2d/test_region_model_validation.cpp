@@ -252,42 +252,58 @@ TEST_CASE("2D lake at rest: irregular wall with arcs and corners, bump, step, is
   }
 }
 
-// Open item of the 2D issue: the run completes its 3 periods with a mean depth error of about
-// 1% of h0, but particles of the shore zone still pair up and the few thrown up the dry slope
-// near the end leave the shoreline radius 1.7 spacings out in the default run, against 2, and
-// 1.5-3.3 with other settings (chaotic; cases/thacker_2d/README.md). Reported here, not hidden.
-TEST_CASE("2D Thacker paraboloid: 3 periods, depth and shoreline radius" * doctest::may_fail()) {
+/// Thacker's paraboloid after 3 periods (cases/thacker_2d), run once for the two tests below:
+/// the mean |d - exact| over the exact wet disc on a 0.01 m grid, over h0, and the worst
+/// shoreline radius error from the outermost wet sample along 72 rays (m).
+struct ThackerFigures {
+  double time = 0, depth_error = 0, worst_shore = 0;
+};
+
+const ThackerFigures& thacker_figures() {
+  static const ThackerFigures figures = [] {
+    const testing::Thacker2D exact{1.0, 0.8, 0.1, 2.0, 2.0, 9.81};
+    testing::CaseRun run;
+    try {
+      run = run_case("thacker_2d", {"output.frames=false"});
+    } catch (const NumericalFailure& failure) {
+      FAIL("the run stopped: " << std::string(failure.what()));
+    }
+    const sim::Model& model = run.model();
+    ThackerFigures f;
+    f.time = run.summary.simulated_time;
+    double sum = 0;
+    int count = 0;
+    for (double x = 0.8; x <= 3.2; x += 0.01)
+      for (double y = 0.8; y <= 3.2; y += 0.01)
+        if (exact.depth(x, y, f.time) > 0) {
+          sum += std::abs(model.sample({"bowl", 0, x, y})[0] - exact.depth(x, y, f.time));
+          ++count;
+        }
+    f.depth_error = sum / count / 0.1;
+    for (int k = 0; k < 72; ++k) {
+      const double angle = 2 * 3.14159265358979323846 * k / 72;
+      double wet_radius = 0;
+      for (double r = 0; r < 1.5; r += 0.002)
+        if (model.sample({"bowl", 0, 2 + r * std::cos(angle), 2 + r * std::sin(angle)})[0] > 0) wet_radius = r;
+      f.worst_shore = std::max(f.worst_shore, std::abs(wet_radius - exact.shore_radius(f.time)));
+    }
+    MESSAGE("Thacker 2D at t = " << f.time << " s (3 periods = " << 3 * exact.period() << " s): mean depth error "
+            << 100 * f.depth_error << " % of h0; worst shoreline radius error " << f.worst_shore / 0.02 << " spacings");
+    return f;
+  }();
+  return figures;
+}
+
+TEST_CASE("2D Thacker paraboloid: 3 periods, mean depth error within 10 % of h0") {
   const testing::Thacker2D exact{1.0, 0.8, 0.1, 2.0, 2.0, 9.81};
-  testing::CaseRun run;
-  try {
-    run = run_case("thacker_2d", {"output.frames=false"});
-  } catch (const NumericalFailure& failure) {
-    FAIL("the run stopped: " << std::string(failure.what()));
-  }
-  const sim::Model& model = run.model();
-  const double t = run.summary.simulated_time;
-  // Mean |d - exact| over the exact wet disc, on a 0.01 m grid; shoreline radius from the
-  // outermost wet sample along 72 rays.
-  double sum = 0;
-  int count = 0;
-  for (double x = 0.8; x <= 3.2; x += 0.01)
-    for (double y = 0.8; y <= 3.2; y += 0.01)
-      if (exact.depth(x, y, t) > 0) {
-        sum += std::abs(model.sample({"bowl", 0, x, y})[0] - exact.depth(x, y, t));
-        ++count;
-      }
-  const double depth_error = sum / count / 0.1;
-  double worst_shore = 0;
-  for (int k = 0; k < 72; ++k) {
-    const double angle = 2 * 3.14159265358979323846 * k / 72;
-    double wet_radius = 0;
-    for (double r = 0; r < 1.5; r += 0.002)
-      if (model.sample({"bowl", 0, 2 + r * std::cos(angle), 2 + r * std::sin(angle)})[0] > 0) wet_radius = r;
-    worst_shore = std::max(worst_shore, std::abs(wet_radius - exact.shore_radius(t)));
-  }
-  MESSAGE("Thacker 2D at t = " << t << " s (3 periods = " << 3 * exact.period() << " s): mean depth error "
-          << 100 * depth_error << " % of h0; worst shoreline radius error " << worst_shore / 0.02 << " spacings");
-  CHECK(t == doctest::Approx(3 * exact.period()).epsilon(1e-4));
-  CHECK(depth_error <= 0.10);
-  CHECK(worst_shore <= 2 * 0.02);
+  CHECK(thacker_figures().time == doctest::Approx(3 * exact.period()).epsilon(1e-4));
+  CHECK(thacker_figures().depth_error <= 0.10);
+}
+
+// The shoreline meets the issue's 2 spacings in the case (1.5) and in six variants of it (CFL,
+// alpha, beta: 1.5-1.9), but particles of the shore zone still pair up and the run is chaotic
+// there: a change of the engine's round-off alone has moved the figure to 3.3-3.4 spacings
+// (cases/thacker_2d/README.md). Reported, and marked may_fail.
+TEST_CASE("2D Thacker paraboloid: 3 periods, shoreline radius within 2 spacings" * doctest::may_fail()) {
+  CHECK(thacker_figures().worst_shore <= 2 * 0.02);
 }

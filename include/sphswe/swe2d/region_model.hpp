@@ -40,8 +40,10 @@
 //     neighbour counts, walls' dummies and ghosts included), at most h_i / 10, its depth and
 //     velocity moved with it to first order (level by its renormalised slope, the bed exactly,
 //     U by its renormalised gradient); m is untouched. Off at edges of the water and shores
-//     (one_sided, shore), fading out where h |grad level| / d passes 0.15 (a bore), so nothing is
-//     carried across a jump; a lake at rest is not moved. A flow that compresses or stretches a
+//     (one_sided, shore) and within 2 h of a shore (there grad C points out of the water and the
+//     shift crowded a shore of Thacker's bowl into a runaway film), fading out where
+//     h |grad level| / d passes 0.15 (a bore), so nothing is carried across a jump; a lake at
+//     rest is not moved. A flow that compresses or stretches a
 //     lattice along one direction (a dam break's rarefied water 2.5 : 1, its shocked water
 //     1 : 4) leaves nothing to even it out across; the shift does, as the water moves. With the
 //     depth's consistency (the depth follows the moved arrangement) and particles of about one
@@ -255,7 +257,7 @@ class RegionModel final : public sim::Model {
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
     FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
     FieldId cell, cell_next, fill_error;  // cold: the depth's consistency with the arrangement
-    FieldId shift_gx, shift_gy, shift_gu, shift_gv;  // cold: particle shifting
+    FieldId shift_gx, shift_gy, shift_gu, shift_gv, shift_edge, shift_weight;  // cold: particle shifting
   };
   const Fields& fields() const noexcept { return f_; }
 
