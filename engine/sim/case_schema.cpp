@@ -93,8 +93,9 @@ TableSpec build_schema() {
       real_key("shifting_2d", "1",
                "2D: particle shifting coefficient A: moving water's particles move by -A h |U| dt grad C "
                "each step (C = sum_j V_j W_ij; Lind et al. 2012), depth and velocity with them, not at "
-               "edges of the water or across bores; with depth_consistency_2d > 0 (the depth follows the "
-               "moved arrangement) and particles of about equal volume; 0: off",
+               "edges of the water, near shores or across bores; needs depth_consistency_2d > 0 (the depth "
+               "follows the moved arrangement) or depth by summation, and wants particles of about one volume; "
+               "0: off",
                0.0)
           .range(0, 10),
       real_key("eddy_viscosity_2d", "m^2/s",

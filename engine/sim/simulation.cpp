@@ -270,6 +270,13 @@ std::unique_ptr<swe2d::RegionModel> build_region_model(const io::Params& root) {
   config.eddy_viscosity = root.table("physics").real("eddy_viscosity_2d");
   config.depth_consistency = root.table("physics").real("depth_consistency_2d");
   config.shifting = root.table("physics").real("shifting_2d");
+  // Shifted particles keep the continuity depth of where they were: without the depth tied to
+  // the arrangement it drifts from what their spacing holds (the coupled uniform channel's
+  // discharge read 14 % high), so the one needs the other (by summation the depth is the
+  // arrangement's anyway).
+  if (config.shifting > 0 && !(config.depth_consistency > 0) && !config.depth_by_summation)
+    root.table("physics").fail("shifting_2d", "needs physics.depth_consistency_2d > 0 (the depth follows the shifted "
+                                              "arrangement) or depth_method = \"summation\"; got depth_consistency_2d = 0");
   config.elder_coefficient = root.table("physics").real("elder_coefficient_2d");
 
   std::vector<swe2d::RegionSetup> setups;

@@ -393,6 +393,10 @@ TEST_CASE("bad input exits 2 with a message naming file, line and key, and write
     v.text = replaced(region_case, "spacing = 0.5\n", "spacing = 0.5\nwall = \"repelent\"\n");
     v.expected = {at_line(v.text, "wall = \"repelent\""), "'region[0].wall'", "'dummy'", "'mirror'", "'repellent'"};
   }
+  SUBCASE("2D: particle shifting without the depth's consistency") {
+    v.text = region_case + "[physics]\nshifting_2d = 1.0\n";
+    v.expected = {at_line(v.text, "shifting_2d = 1.0"), "'physics.shifting_2d'", "depth_consistency_2d > 0"};
+  }
   SUBCASE("2D: a repellent wall with no slip (repellent walls are free slip only)") {
     v.text = replaced(region_case, "spacing = 0.5\n", "spacing = 0.5\nwall = \"repellent\"\nslip = \"no_slip\"\n");
     v.expected = {at_line(v.text, "slip = \"no_slip\""), "'region[0].slip'", "free slip only"};
