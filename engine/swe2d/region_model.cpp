@@ -33,9 +33,9 @@ constexpr real repellent_per_spacing = 8, repellent_range = 0.5;
 
 // Particle shifting stops where the surface changes by more than this fraction of the depth over
 // h (a bore: the 2D dam break's is about 0.4, its rarefaction 0.006). With 0.05 the dam break's
-// contact spread 1.26 % in one of ten runs (output times and CFL varied), with 0.15 in none
-// (largest 0.81 %), with 0.3 the centreline drifted from 0.021 to 0.026 m
-// (cases/dambreak_channel_2d/README.md).
+// contact spread 1.26 % in one of ten runs (output times and CFL varied), with 0.15 in none of
+// eleven (largest 0.92 %), with 0.3 the centreline drifted from 0.021 to 0.026 m
+// (cases/dambreak_channel_2d/README.md, "Particle shifting").
 constexpr real shift_steepness = 0.15;
 
 FieldRegistry make_registry() {
@@ -1159,9 +1159,9 @@ void RegionModel::pass_kernel_moments() {
     if constexpr (Shifting) {
       // Not at an edge of the water or a shore, nor within a kernel support of a shore: there
       // the kernel sum falls outwards and the shift crowds the shore, whose bed holds the water
-      // (a film of Thacker's bowl so squeezed ran away to 2e13 m). Not across a bore: where the surface changes by more
-      // than shift_steepness of the depth over h a first-order move would carry the depth
-      // across the jump.
+      // (a film so squeezed at a shore of Thacker's bowl ran away: NaN at t = 2.3 s). Not across
+      // a bore: where the surface changes by more than shift_steepness of the depth over h, a
+      // first-order move would carry the depth across the jump.
       const real steepness = h[i] * planar_length(gx[i], gy[i]) / d_i;
       const real smooth = std::clamp(1 - steepness / shift_steepness, real(0), real(1));
       const real edges = std::max({one_sided[i], shore[i], horizontal_max(edge_zone)});

@@ -43,12 +43,13 @@
 //     (one_sided, shore) and within 2 h of a shore (there grad C points out of the water and the
 //     shift crowded a shore of Thacker's bowl into a runaway film), fading out where
 //     h |grad level| / d passes 0.15 (a bore), so nothing is carried across a jump; a lake at
-//     rest is not moved. A flow that compresses or stretches a
-//     lattice along one direction (a dam break's rarefied water 2.5 : 1, its shocked water
-//     1 : 4) leaves nothing to even it out across; the shift does, as the water moves. With the
-//     depth's consistency (the depth follows the moved arrangement) and particles of about one
-//     volume: across a contact of 10 : 1 volumes it mixes the families (the dam break's uniform
-//     lattice: 23 % across the width at the contact). cases/dambreak_channel_2d/README.md.
+//     rest is not moved. A flow that compresses or stretches a lattice along one direction (a
+//     dam break's rarefied water 2.5 : 1, its shocked water 1 : 4) leaves nothing to even it out
+//     across; the shift does, as the water moves. Needs the depth's consistency (the depth
+//     follows the moved arrangement; the case files refuse it without) and wants particles of
+//     about one volume: across a contact of 10 : 1 volumes it mixes the families (the dam
+//     break's uniform lattice: 23 % across the width at the contact).
+//     cases/dambreak_channel_2d/README.md.
 //   * pressure, the 1D model's formula in vector form (P = g d^2 / 2):
 //       -(V_j / d_i) [2 psi_i P_i + g w_ij (level*_j - level*_i)] L_ij grad W_ij(h_ij),
 //     which with psi = 1, w = d_ij and L_ij = I / lbar_ij is the conservative (P_i + P_j) / (d_i d_j) form on a flat
