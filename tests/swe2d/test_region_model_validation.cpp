@@ -302,8 +302,9 @@ TEST_CASE("2D Thacker paraboloid: 3 periods, mean depth error within 10 % of h0"
 
 // The shoreline meets the 2 spacings in the case (1.5) and in six variants of it (CFL,
 // alpha, beta: 1.5-1.9), but particles of the shore zone still pair up and the run is chaotic
-// there: a change of the engine's round-off alone has moved the figure to 3.3-3.4 spacings
-// (cases/thacker_2d/README.md). Reported, and marked may_fail.
-TEST_CASE("2D Thacker paraboloid: 3 periods, shoreline radius within 2 spacings" * doctest::may_fail()) {
+// there: changes to the engine that moved only a few particles' round-off or bounds have put the
+// figure at 3.3-3.4 spacings (cases/thacker_2d/README.md). Binding: a change that lands it there
+// again must be looked at, not passed.
+TEST_CASE("2D Thacker paraboloid: 3 periods, shoreline radius within 2 spacings") {
   CHECK(thacker_figures().worst_shore <= 2 * 0.02);
 }
