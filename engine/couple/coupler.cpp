@@ -41,6 +41,8 @@ void Coupler::exchange() {
     link.a->received = link.b->given;
     link.a->reserve = link.b->lump;
     link.b->reserve = link.a->lump;
+    link.a->other_in_transit = link.b->in_transit;
+    link.b->other_in_transit = link.a->in_transit;
     link.a->other_momentum_head = link.b->momentum_head;
     link.b->other_momentum_head = link.a->momentum_head;
   }

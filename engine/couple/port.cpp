@@ -23,7 +23,12 @@ PortState Port::at(real distance) const noexcept {
 real Port::take(real flux_volume, real elapsed, real relaxation_time) noexcept {
   const real account = received - fed;
   const real flux = std::max(flux_volume, real(0));
-  const real correction = relaxation_time > 0 ? account * std::min(elapsed / relaxation_time, real(1)) : account;
+  // The correction works on the account as it would stand had the giver handed its water over
+  // as it flows rather than a particle at a time: the sawtooth of whole lumps (a 1D particle
+  // every 0.94 s in cases/coupled_uniform) swung the take by +-1.2 %, and the region's entry
+  // by +-0.4 % in discharge.
+  const real smoothed = account + other_in_transit;
+  const real correction = relaxation_time > 0 ? smoothed * std::min(elapsed / relaxation_time, real(1)) : smoothed;
   // The account may go negative by one of the giver's lumps (or this step's flux, before the
   // first lump): the receiver lends what the giver is about to hand over, rather than hold
   // back a wave front.

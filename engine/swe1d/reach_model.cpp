@@ -1139,11 +1139,23 @@ void ReachModel::update_open_boundaries(real time) {
   // Per end: its buffer particles with their distance beyond the end (-1: crossed inside).
   std::vector<std::vector<std::pair<real, ParticleIndex>>> lanes(open_ends_.size());
   std::vector<real> given_now(open_ends_.size(), 0);  // interfaces: volume given in this step
+  // Per open end: the water particle nearest it inside (distance, index), for an interface's
+  // in_transit (couple::Port).
+  std::vector<std::pair<real, ParticleIndex>> nearest(open_ends_.size(), {std::numeric_limits<real>::infinity(), 0});
   for (std::size_t i = 0; i < n; ++i) {
     if (store_.is_marked(i)) continue;
     const std::size_t r = reach_of(i);
     const real s = sg[i] - offset_[r], length = reaches_[r].reach->length();
     const int e = open_end_of(i);
+    if (role[i] == 0 && e < 0) {
+      for (int k = 0; k < 2; ++k) {
+        const int end_k = end_index_[r][static_cast<std::size_t>(k)];
+        if (end_k < 0) continue;
+        const real inside = k == 0 ? s : length - s;
+        auto& best = nearest[static_cast<std::size_t>(end_k)];
+        if (inside < best.first) best = {inside, static_cast<ParticleIndex>(i)};
+      }
+    }
     if (role[i] == 0) {
       if (e < 0) continue;
       role[i] = 1;  // water that crossed an open end leaves the reach here
@@ -1163,6 +1175,12 @@ void ReachModel::update_open_boundaries(real time) {
     const ReachSetup& setup = reaches_[end.reach];
     const real length = setup.reach->length(), spacing = setup.spacing;
     end.port.lump = std::max(end.port.lump, given_now[e]);
+    if (end.condition->is_interface() && std::isfinite(nearest[e].first)) {
+      // Its water nearest the line: the share past it of a particle m / A long (couple::Port).
+      const ParticleIndex i = nearest[e].second;
+      const real particle_length = m[i] / store_.data(f_.A)[i];
+      end.port.in_transit = m[i] * std::clamp(real(0.5) - nearest[e].first / particle_length, real(-0.5), real(0.5));
+    }
     std::vector<std::pair<real, ParticleIndex>>& lane = lanes[e];
     std::sort(lane.begin(), lane.end());
     std::vector<real> beyond(lane.size());

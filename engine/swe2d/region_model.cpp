@@ -1999,11 +1999,29 @@ void RegionModel::update_open_boundaries(real time) {
     }
     return best;
   };
+  // Interfaces: per column, the water particle nearest the line inside (distance, index), for
+  // the port's in_transit (couple::Port).
+  std::vector<std::vector<std::pair<real, ParticleIndex>>> nearest(segments_.size());
+  for (std::size_t k = 0; k < segments_.size(); ++k)
+    if (segments_[k].condition->is_interface())
+      nearest[k].assign(segments_[k].columns, {std::numeric_limits<real>::infinity(), 0});
   for (std::size_t i = 0; i < n; ++i) {
     if (store_.is_marked(i) || (kind[i] != fluid_kind && kind[i] != buffer_kind)) continue;
     const std::size_t r = region_of(i);
     real along = 0, beyond = 0;
     int k = segment_at(r, {x[i], y[i]}, along, beyond);
+    if (kind[i] == fluid_kind && k < 0) {
+      for (std::size_t q = 0; q < segments_.size(); ++q) {
+        const OpenSegment& seg = segments_[q];
+        if (nearest[q].empty() || seg.region != r) continue;
+        const real qx = x[i] - seg.start[0], qy = y[i] - seg.start[1];
+        const real inside = -(qx * seg.outward[0] + qy * seg.outward[1]);
+        const real a = qx * seg.tangent[0] + qy * seg.tangent[1];
+        if (inside < 0 || a < 0 || a > seg.length) continue;
+        const std::size_t c = std::min(static_cast<std::size_t>(a / seg.column_width), seg.columns - 1);
+        if (inside < nearest[q][c].first) nearest[q][c] = {inside, static_cast<ParticleIndex>(i)};
+      }
+    }
     if (kind[i] == fluid_kind) {
       if (k < 0) continue;
       kind[i] = buffer_kind;  // fluid that crossed an open edge leaves the region here
@@ -2033,6 +2051,16 @@ void RegionModel::update_open_boundaries(real time) {
     const bool receiving = port_inward_speed > 0;
     const bool conveyor = seg.condition->imposes_inflow() || receiving;
     seg.port.lump = std::max(seg.port.lump, given_now[k]);
+    if (!nearest[k].empty()) {
+      real in_transit = 0;
+      const real* d = store_.data(f_.d);
+      for (const auto& [inside, i] : nearest[k]) {
+        if (!std::isfinite(inside)) continue;
+        const real particle_length = m[i] / d[i] / seg.column_width;  // its plan area over the column's width
+        in_transit += m[i] * std::clamp(real(0.5) - inside / particle_length, real(-0.5), real(0.5));
+      }
+      seg.port.in_transit = in_transit;
+    }
     real fed = 0, fed_area = 0;
     if (receiving) {
       for (std::size_t c = 0; c < seg.columns; ++c) fed_area += seg.depth[c] * w;

@@ -3,18 +3,17 @@
 //    instants of the steady state (t = 520, 540, ..., 600 s) and on their mean: depth and
 //    discharge within 0.5 % everywhere; no step in the level at an interface larger than 0.2 % of
 //    the depth (each side's level fitted by a line over 2.6-30 m from the line and extrapolated
-//    to it). One instant alone is a draw from the receiving buffers' ripple (the discharge at
-//    x = 201-230 m swings by +-0.4 % from one instant to the next), so each figure is given as
-//    the worst instant and as the mean profile's;
+//    to it). Each figure is given as the worst instant and as the mean profile's (one instant
+//    was a draw from the receiving buffers' ripple, +-0.4 % in discharge at x = 201-230 m, until
+//    the receivers took the givers' in-transit volume into their account, couple/port.hpp);
 //  * cases/coupled_dambreak (Stoker bore from a reach through a region into a reach) against
 //    all_2d.toml and Stoker at t = 100 s, more than 10 m from the bore: within 2 %; the wave
 //    reflected at each interface (10 m upstream of it, after the bore has passed, against the
 //    run without that interface) at most 2 % of the incident height;
 //  * the ledger of both closes to 1e-9 and the two sides' exchange cancels.
-// Binding: the ledgers, the uniform flow's depth (every instant) and discharge (mean profile), its
-// level steps, and the dam break's profiles. The open items (cases/coupled_*/README.md), the
-// discharge at single instants and the dam break's reflections, are marked may_fail: they run and
-// print their figures.
+// Binding: the ledgers, the uniform flow's depth and discharge (every instant and the mean
+// profile), its level steps, and the dam break's profiles. The open item (cases/coupled_*/README.md),
+// the dam break's reflections, is marked may_fail: it runs and prints its figures.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -201,9 +200,10 @@ TEST_CASE("coupled uniform flow: depth and discharge within 0.5 % of the all-1D 
   CHECK(c.mean.worst_q <= 0.005);
 }
 
-// Open: the receiving buffers' ripple takes the discharge at single instants past 0.5 % near the
-// 1D -> 2D line (cases/coupled_uniform/README.md).
-TEST_CASE("coupled uniform flow: discharge within 0.5 % of the all-1D run at every instant" * doctest::may_fail()) {
+// Binding since the receivers' account counts the givers' in-transit volume (worst instant
+// 0.23 %; 0.64 % before, the receiving buffers' ripple near the 1D -> 2D line,
+// cases/coupled_uniform/README.md).
+TEST_CASE("coupled uniform flow: discharge within 0.5 % of the all-1D run at every instant") {
   CHECK(uniform_comparison().worst_instant.worst_q <= 0.005);
 }
 

@@ -3,6 +3,7 @@
 // and the giving lane's re-laying.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -43,6 +44,49 @@ TEST_CASE("Port::take: the flux, corrected towards an empty account, never beyon
   port.entered = 7;
   CHECK(port.exchange() == doctest::Approx(6));
   CHECK(port.pending() == doctest::Approx(3));
+}
+
+namespace {
+
+/// A giver handing over particles of volume 10 every 10 steps (a steady flux of 1 per step) to a
+/// receiver whose own flux estimate is exactly 1 per step, relaxing over 40 steps; with or
+/// without the giver's in-transit volume (the share of its next particle already past the line,
+/// m (1/2 - inside / length)). Over steps 500-1000: the largest departure of a step's take from
+/// the flux, and the volume taken in all against the volume given.
+struct Takes {
+  double swing = 0, balance = 0;
+};
+
+Takes lumpy_giver(bool with_in_transit) {
+  couple::Port port;
+  const double lump = 10;
+  port.reserve = lump;
+  Takes t;
+  double given = 0, taken = 0;
+  for (int k = 0; k < 1000; ++k) {
+    if (k % 10 == 5) given += lump;  // the next particle's centre crosses
+    // The next particle's centre, in volume inside the line: 10 just after a crossing, then 9, ..., 1.
+    const double inside = (15 - k % 10) % 10 == 0 ? lump : static_cast<double>((15 - k % 10) % 10);
+    port.received = given;
+    port.other_in_transit = with_in_transit ? lump * std::clamp(0.5 - inside / lump, -0.5, 0.5) : 0;
+    const double take = port.take(1, 1, 40);
+    taken += take;
+    if (k >= 500) t.swing = std::max(t.swing, std::abs(take - 1));
+  }
+  t.balance = taken - given;
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("Port::take: a giver's in-transit volume takes the lumps' sawtooth out of the correction") {
+  const Takes lumpy = lumpy_giver(false), smooth = lumpy_giver(true);
+  MESSAGE("take against a steady flux of 1 per step, lumps of 10 every 10 steps: swing " << lumpy.swing
+          << " on the account alone, " << smooth.swing << " with the in-transit volume; taken - given "
+          << lumpy.balance << " / " << smooth.balance);
+  CHECK(lumpy.swing > 0.05);  // the account's sawtooth, +-5 over 40 steps: about 0.12
+  CHECK(smooth.swing < 0.1 * lumpy.swing);
+  CHECK(std::abs(smooth.balance) <= 10);  // what is taken follows what is given, within a lump
 }
 
 TEST_CASE("Conveyor::advance_fed lets in exactly the fed volume, one particle per m0") {

@@ -54,11 +54,17 @@ struct Port {
   real buffer_depth = 0;   ///< how deep the buffer reaches beyond the line (m): the stations' extent
   real spacing = 0;        ///< the model's particle spacing at the line (m)
   real lump = 0;     ///< the largest volume given in one step (m^3)
+  /// Set by a giving model each step: the volume of its water at the line that has flowed past
+  /// it but is not yet counted in `given`, as a share of each line-nearest particle:
+  /// m (1/2 - inside / length) within +-m/2, length = the particle's extent along the flow. So
+  /// given + in_transit grows as the water flows, not a lump at a time (m^3).
+  real in_transit = 0;
+  real other_in_transit = 0;  ///< set by the coupler: the other side's in_transit
   real reserve = 0;  ///< set by the coupler: the other side's lump, how far the account may run negative (m^3)
 
   /// What a receiving buffer takes from the account this step (and marks as fed): its own flux
-  /// over the step, `flux_volume` = area x inward speed x `elapsed`, plus account x elapsed /
-  /// `relaxation_time`, within [0, account + reserve].
+  /// over the step, `flux_volume` = area x inward speed x `elapsed`, plus (account +
+  /// other_in_transit) x elapsed / `relaxation_time`, within [0, account + reserve].
   real take(real flux_volume, real elapsed, real relaxation_time) noexcept;
   /// The receiver's relaxation time for `take`: `relaxation_spacings` spacings of flow at its
   /// inward speed.
