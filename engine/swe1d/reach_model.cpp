@@ -1179,7 +1179,7 @@ void ReachModel::update_open_boundaries(real time) {
       // Its water nearest the line: the share past it of a particle m / A long (couple::Port).
       const ParticleIndex i = nearest[e].second;
       const real particle_length = m[i] / store_.data(f_.A)[i];
-      end.port.in_transit = m[i] * std::clamp(real(0.5) - nearest[e].first / particle_length, real(-0.5), real(0.5));
+      end.port.in_transit = couple::in_transit_share(m[i], nearest[e].first, particle_length);
     }
     std::vector<std::pair<real, ParticleIndex>>& lane = lanes[e];
     std::sort(lane.begin(), lane.end());

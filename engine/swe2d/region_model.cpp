@@ -2057,7 +2057,7 @@ void RegionModel::update_open_boundaries(real time) {
       for (const auto& [inside, i] : nearest[k]) {
         if (!std::isfinite(inside)) continue;
         const real particle_length = m[i] / d[i] / seg.column_width;  // its plan area over the column's width
-        in_transit += m[i] * std::clamp(real(0.5) - inside / particle_length, real(-0.5), real(0.5));
+        in_transit += couple::in_transit_share(m[i], inside, particle_length);
       }
       seg.port.in_transit = in_transit;
     }

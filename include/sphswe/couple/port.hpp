@@ -18,6 +18,7 @@
 // conveyors' phases: within about a lump either way) is pending and counts, with its sign, as
 // the receiver's storage. So the exchange (received - given) of the two sides cancels at
 // every step, and the ledger of the whole closes.
+#include <algorithm>
 #include <vector>
 
 #include "sphswe/couple/characteristic_hand_over.hpp"
@@ -34,6 +35,13 @@ namespace sphswe::couple {
 /// swing is a tenth of that (cases/coupled_uniform/README.md); the slow drift it is there for
 /// (the receiver's own flux against what the giver hands over) is still worked off in a minute.
 inline constexpr real relaxation_spacings = 40;
+
+/// A giving side's in-transit share of one particle (Port::in_transit): of volume `volume`, its
+/// centre `inside` inside the line, `length` long along the flow; within +-volume / 2, so that
+/// given + the share grows continuously as the particle crosses (m^3).
+inline real in_transit_share(real volume, real inside, real length) noexcept {
+  return volume * std::clamp(real(0.5) - inside / length, real(-0.5), real(0.5));
+}
 
 /// The other model's state at one distance beyond this side's line.
 struct PortState {
@@ -55,9 +63,9 @@ struct Port {
   real spacing = 0;        ///< the model's particle spacing at the line (m)
   real lump = 0;     ///< the largest volume given in one step (m^3)
   /// Set by a giving model each step: the volume of its water at the line that has flowed past
-  /// it but is not yet counted in `given`, as a share of each line-nearest particle:
-  /// m (1/2 - inside / length) within +-m/2, length = the particle's extent along the flow. So
-  /// given + in_transit grows as the water flows, not a lump at a time (m^3).
+  /// it but is not yet counted in `given`, the in_transit_share of each line-nearest particle
+  /// (per column in 2D). So given + in_transit grows as the water flows, not a lump at a time
+  /// (m^3).
   real in_transit = 0;
   real other_in_transit = 0;  ///< set by the coupler: the other side's in_transit
   real reserve = 0;  ///< set by the coupler: the other side's lump, how far the account may run negative (m^3)
