@@ -1347,8 +1347,10 @@ void RegionModel::compute_pair_passes() {
   // every other step.
   // (By summation the depth is the kernel sum's: nothing to relax.)
   // Each combination is its own instantiation, so what is off costs nothing in the pair loop.
+  // The shift's sums only in the mid-step evaluation: the corrector's shift reads them, and the
+  // end-of-step ones would be rewritten before anything read them.
   const auto moments = [this]<Consistency Consistent>() {
-    const bool shifting = config_.shifting > 0;
+    const bool shifting = config_.shifting > 0 && shift_sums_due_;
     if (config_.simd) shifting ? pass_kernel_moments<real_batch, Consistent, true>() : pass_kernel_moments<real_batch, Consistent, false>();
     else shifting ? pass_kernel_moments<real, Consistent, true>() : pass_kernel_moments<real, Consistent, false>();
   };
@@ -1433,6 +1435,7 @@ void RegionModel::predict(real dt) {
     }
   });
   reflect_at_walls();
+  shift_sums_due_ = true;
 }
 
 void RegionModel::correct(real dt) {
@@ -1471,6 +1474,7 @@ void RegionModel::correct(real dt) {
     }
   });
   if (config_.shifting > 0) shift_particles(dt);
+  shift_sums_due_ = false;
   reflect_at_walls();
 }
 

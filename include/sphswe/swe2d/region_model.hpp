@@ -361,6 +361,7 @@ class RegionModel final : public sim::Model {
   };
   std::vector<RepellentLine> repellent_;  ///< per region (empty: no repellent wall)
   bool has_mirror_ = false, has_repellent_ = false;
+  bool shift_sums_due_ = false;  ///< set by predict, cleared by correct: the next pair passes feed the shift
   std::size_t fluid_count_ = 0, split_count_ = 0;
   real step_time_ = 0;  ///< the clock of step() (tests, benchmarks): open boundaries read the time
   std::vector<OpenSegment> segments_;
