@@ -529,12 +529,14 @@ TEST_CASE("particle shifting evens out a jittered arrangement as the water moves
   config.shifting = 1;
   RegionModel model({lake}, config);
   model.initialise();
-  const std::vector<real> x0(model.store().data(model.fields().x), model.store().data(model.fields().x) + model.store().size());
+  const ParticleStore& s = model.store();
+  const std::vector<real> x0(s.data(model.fields().x), s.data(model.fields().x) + s.size());
+  const std::vector<ParticleId> ids0(s.ids().begin(), s.ids().end());
   for (int k = 0; k < 100; ++k) model.step(model.stable_dt(0.8));
   const Extremes e = extremes(model, 1.0);
-  const real* x = model.store().data(model.fields().x);
-  real moved = 0;
-  for (std::size_t i = 0; i < x0.size(); ++i) moved = std::max(moved, std::abs(x[i] - x0[i]));
+  real moved = 0;  // matched by id: a re-sort may reorder the store
+  for (std::size_t k = 0; k < ids0.size(); ++k)
+    moved = std::max(moved, std::abs(s.data(model.fields().x)[*s.index_of(ids0[k])] - x0[k]));
   MESSAGE("lake at rest over a bump with shifting, 100 steps: max |U| " << e.max_speed << " m/s, max |level - 1| "
           << e.max_level_change << " m, largest move " << moved << " m");
   CHECK(e.max_speed <= 1e-10);
