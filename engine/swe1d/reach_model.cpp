@@ -349,19 +349,6 @@ void ReachModel::split_thin_particles() {
   water_count_ += thin.size();
 }
 
-void ReachModel::update_neighbours(real lookahead) {
-  if (config_.split_thin && !config_.depth_by_summation) split_thin_particles();
-  // The smoothing lengths the particles want (before the grid's clamp) size the grid, with
-  // either area method: with summation, cells sized from the current (clamped) h let the
-  // clamp and the cells shrink each other step by step until no particle had a neighbour.
-  const std::size_t n = store_.size();
-  const real *m = store_.data(f_.m), *A = store_.data(f_.A);
-  real wanted = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    wanted = std::max(wanted, std::max(config_.h_factor * m[i] / A[i], h_floor_[reach_of(i)]));
-  search_.update(store_, f_.sg, f_.sg, f_.h, lookahead, wanted);
-}
-
 void ReachModel::derive_particle_state() {
   // Per particle: section blend, bed, depth from area, width, level, celerity, h.
   const real g = config_.gravity;
@@ -373,6 +360,7 @@ void ReachModel::derive_particle_state() {
   real *s_out = store_.data(f_.s), *blend_k = store_.data(f_.blend_k), *blend_t = store_.data(f_.blend_t);
   real *d_out = store_.data(f_.d), *B_out = store_.data(f_.B), *zb_out = store_.data(f_.zb);
   real *level = store_.data(f_.level), *c = store_.data(f_.c), *radius = store_.data(f_.radius), *h = store_.data(f_.h);
+  real* P = store_.data(f_.P);
   const bool by_summation = config_.depth_by_summation;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
@@ -392,6 +380,7 @@ void ReachModel::derive_particle_state() {
       level[i] = zb + d;
       c[i] = std::sqrt(g * A[i] / B);
       radius[i] = sections.hydraulic_radius(blend, d);
+      P[i] = g * sections.thrust(blend, d);  // the pressure force over the section (the moments pass used to)
       if (!by_summation) h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[r]), h_limit);
     }
   });
@@ -505,27 +494,90 @@ template <class Sums>
 struct GhostSums {
   std::vector<Sums> sums;
   std::vector<ParticleIndex> written;
+  std::size_t lo = 0, hi = 0;  ///< the written indices lie in [lo, hi)
   void start(std::size_t particles) {
     for (ParticleIndex i : written) sums[i] = Sums{};
     written.clear();
+    lo = hi = 0;
     if (sums.size() < particles) sums.resize(particles);
   }
   Sums& write(ParticleIndex i) {
+    lo = written.empty() ? i : std::min<std::size_t>(lo, i);
+    hi = written.empty() ? i + 1 : std::max<std::size_t>(hi, i + 1);
     written.push_back(i);
     return sums[i];
   }
+  /// Whether any of particles i0 ... i0 + count - 1 has ghost sums.
+  bool touches(std::size_t i0, std::size_t count) const noexcept { return lo < i0 + count && i0 < hi; }
   const Sums& operator[](std::size_t i) const noexcept { return sums[i]; }
 };
+
+/// The ghost sums of a block of particles as lanes (zero where there are none).
+MomentSums<real_batch> ghost_lanes(const GhostSums<MomentSums<real>>& ghost, std::size_t i0, std::size_t count) {
+  MomentSums<real_batch> out;
+  if (!ghost.touches(i0, count)) return out;
+  alignas(64) real l[simd_width] = {}, lbar[simd_width] = {}, div[simd_width] = {}, grad_level[simd_width] = {},
+                   edge[simd_width] = {}, shepard[simd_width] = {};
+  for (std::size_t k = 0; k < count; ++k) {
+    const MomentSums<real>& s = ghost[i0 + k];
+    l[k] = s.l, lbar[k] = s.lbar, div[k] = s.div, grad_level[k] = s.grad_level, edge[k] = s.edge, shepard[k] = s.shepard;
+  }
+  using T = real_batch;
+  out.l = T::load_aligned(l), out.lbar = T::load_aligned(lbar), out.div = T::load_aligned(div);
+  out.grad_level = T::load_aligned(grad_level), out.edge = T::load_aligned(edge), out.shepard = T::load_aligned(shepard);
+  return out;
+}
+
+RateSums<real_batch> ghost_lanes(const GhostSums<RateSums<real>>& ghost, std::size_t i0, std::size_t count) {
+  RateSums<real_batch> out;
+  if (!ghost.touches(i0, count)) return out;
+  alignas(64) real diffusion[simd_width] = {}, du[simd_width] = {}, linear[simd_width] = {}, zone[simd_width] = {};
+  for (std::size_t k = 0; k < count; ++k) {
+    const RateSums<real>& s = ghost[i0 + k];
+    diffusion[k] = s.diffusion, du[k] = s.du, linear[k] = s.diffusion_linear, zone[k] = s.shore_zone;
+  }
+  using T = real_batch;
+  out.diffusion = T::load_aligned(diffusion), out.du = T::load_aligned(du);
+  out.diffusion_linear = T::load_aligned(linear), out.shore_zone = T::load_aligned(zone);
+  return out;
+}
+
+/// Stores the first `count` lanes of v at p + i0 (a whole batch where the block is full).
+inline void store_lanes(real* p, std::size_t i0, std::size_t count, const real_batch& v) noexcept {
+  if (count == simd_width) {
+    v.store_unaligned(p + i0);
+    return;
+  }
+  alignas(64) real lanes[simd_width];
+  v.store_aligned(lanes);
+  for (std::size_t k = 0; k < count; ++k) p[i0 + k] = lanes[k];
+}
 
 }  // namespace
 
 struct ReachModel::Scratch {
   GhostSums<MomentSums<real>> ghost_moments;
   GhostSums<RateSums<real>> ghost_rates;
+  std::vector<std::uint32_t> candidates_begin, candidates_end;  ///< per binned particle (candidate_bounds_1d)
+  std::size_t binned = 0;
 };
 
 ReachModel::~ReachModel() = default;
 ReachModel::ReachModel(ReachModel&&) noexcept = default;
+
+void ReachModel::update_neighbours(real lookahead) {
+  if (config_.split_thin && !config_.depth_by_summation) split_thin_particles();
+  // The smoothing lengths the particles want (before the grid's clamp) size the grid, with
+  // either area method: with summation, cells sized from the current (clamped) h let the
+  // clamp and the cells shrink each other step by step until no particle had a neighbour.
+  const std::size_t n = store_.size();
+  const real *m = store_.data(f_.m), *A = store_.data(f_.A);
+  real wanted = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    wanted = std::max(wanted, std::max(config_.h_factor * m[i] / A[i], h_floor_[reach_of(i)]));
+  search_.update(store_, f_.sg, f_.sg, f_.h, lookahead, wanted);
+  scratch_->binned = candidate_bounds_1d(search_.grid(), scratch_->candidates_begin, scratch_->candidates_end);
+}
 
 void ReachModel::pass_kernel_moments() {
   const real* sg = store_.data(f_.sg);
@@ -536,13 +588,9 @@ void ReachModel::pass_kernel_moments() {
   const real* c = store_.data(f_.c);
   const real* level = store_.data(f_.level);
   const real *d = store_.data(f_.d), *role = store_.data(f_.role), *reach = store_.data(f_.reach);
-  const real *blend_k = store_.data(f_.blend_k), *blend_t = store_.data(f_.blend_t);
-  // Outputs through pointers taken once (the per-particle section queries are calls the
-  // compiler cannot see through: it re-derived each store pointer after them).
   real *one_sided_out = store_.data(f_.one_sided), *shore_out = store_.data(f_.shore);
   real *inv_l_out = store_.data(f_.inv_l), *inv_lbar_out = store_.data(f_.inv_lbar), *div_out = store_.data(f_.div);
-  real *grad_level_out = store_.data(f_.grad_level), *phi_out = store_.data(f_.phi), *P_out = store_.data(f_.P);
-  const real g = config_.gravity;
+  real *grad_level_out = store_.data(f_.grad_level), *phi_out = store_.data(f_.phi);
   GhostSums<MomentSums<real>>& ghost = scratch_->ghost_moments;
   ghost.start(store_.size());
   // Mirror ghosts at walls (scalar: only a few particles).
@@ -550,88 +598,109 @@ void ReachModel::pass_kernel_moments() {
     const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], 0, level[i], 0, 0, 0, 0, 1, 1, 0, 0, 0};
     moment_pair(ghost.write(i), pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], level[j], true);
   });
-  parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
+  const std::size_t binned = scratch_->binned, padded = store_.padded_size();
+  const bool hybrid = config_.hybrid_pressure;
+  const real rest_threshold = config_.rest_threshold;
+  parallel_for_blocks_1d(binned, scratch_->candidates_begin.data(), scratch_->candidates_end.data(),
+                         [&](std::size_t i0, std::size_t count, std::ptrdiff_t k_lo, std::ptrdiff_t k_hi) {
     using T = real_batch;
-    const ParticleI<T> pi{T(sg[i]), T(u[i]), T(A[i]), T(h[i]), T(1 / h[i]), T(0), T(level[i]),
-                          T(0),     T(0),    T(0),    T(0),    T(1),    T(1),        T(0),  T(0), T(0)};
+    const auto own = lanes_in(0, 0, static_cast<std::ptrdiff_t>(count));
+    const T h_i = T::load_unaligned(h + i0);
+    const ParticleI<T> pi{T::load_unaligned(sg + i0), T::load_unaligned(u + i0), T::load_unaligned(A + i0), h_i,
+                          T(1) / h_i, T(0), T::load_unaligned(level + i0), T(0), T(0), T(0), T(0), T(1), T(1), T(0),
+                          T(0), T(0)};
     MomentSums<T> acc;
-    const auto pair = [&](std::size_t j, const auto& lanes) {
-      moment_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
-                  load_at<T>(level, j), lanes);
-    };
-    for_each_candidate_within_1d<T>(candidates, sg, h, sg[i], h[i], Kernel::support, pair);
-    const real l = horizontal_sum(acc.l) + ghost[i].l;
-    const real lbar = horizontal_sum(acc.lbar) + ghost[i].lbar;
-    const real div = horizontal_sum(acc.div) + ghost[i].div;
-    const real grad_level = (horizontal_sum(acc.grad_level) + ghost[i].grad_level) / std::max(l, real(0.25));
+    for_each_offset_within_1d(i0, count, k_lo, k_hi, binned, padded, sg, h, Kernel::support,
+                              [&](std::ptrdiff_t j0, const auto& lanes) {
+      const auto at = [&](const real* p) { return load_shifted(p, j0, binned, padded); };
+      moment_pair(acc, pi, at(sg), at(u), at(m), at(A), at(h), at(level), lanes);
+    });
+    const MomentSums<T> wall = ghost_lanes(ghost, i0, count);
+    const T l = acc.l + wall.l;
+    const T lbar = acc.lbar + wall.lbar;
+    const T div = acc.div + wall.div;
+    const T grad_level = (acc.grad_level + wall.grad_level) / xsimd::max(l, T(0.25));
     // At a shoreline the neighbourhood is one-sided and L falls: bound the correction.
-    const real inv_l = 1 / std::max(l, real(0.25));
+    const T inv_l = T(1) / xsimd::max(l, T(0.25));
     // The pressure renormalisation is bounded tighter: at an edge a large pair factor would
     // over-weight the few neighbours present and turn the outward push around.
-    const real inv_lbar = 1 / std::clamp(lbar, real(0.8), real(1.25));
-    const real div_u = div * inv_l;
+    T inv_lbar = T(1) / xsimd::min(xsimd::max(lbar, T(0.8)), T(1.25));
+    const T div_u = div * inv_l;
     // Rest switch: the regulariser (the conservative form's P_i term) fades out where the
     // water is at rest, with a flat surface (|u|/c and h |d level/ds| / d both below
     // rest_threshold); there the level-difference form is exactly balanced.
-    const real d_i = std::max(d[i], real(1e-12));
-    real departure = std::max(std::abs(u[i]) / std::max(c[i], real(1e-12)), h[i] * std::abs(grad_level) / d_i);
+    const T d_i = xsimd::max(T::load_unaligned(d + i0), T(1e-12));
+    T departure = xsimd::max(xsimd::abs(pi.u) / xsimd::max(T::load_unaligned(c + i0), T(1e-12)),
+                             h_i * xsimd::abs(grad_level) / d_i);
     // At an edge of the water (a one-sided neighbourhood) the regulariser pushes outwards, as
     // pressure into a void. Where the bed a kernel support ahead rises above the level the
     // edge is a shore, not a void: there the regulariser is switched off (the shore holds
     // the water, like a wall). Where the bed ahead lies below the level (a dam-break front) it
     // stays, and such water does not count as at rest either.
-    const real edge = (horizontal_sum(acc.edge) + ghost[i].edge) * h[i];
+    const T edge = (acc.edge + wall.edge) * h_i;
     // Two edge measures. The Shepard sum sum_j V_j W_ij is about 1 inside the water whatever
     // the spacing and about 1/2 at an edge: it decides the diffusion correction (which must
     // stay off at a bore, where spacing changes fast). The one-sidedness of sum_j V_j W'_ij
     // (|edge| about 0.75 for a half-space) reacts to any missing neighbour, even one of small
     // volume: it decides the regulariser and the shore.
-    const real shepard = horizontal_sum(acc.shepard) + ghost[i].shepard;
-    const real edge_side = std::clamp((std::abs(edge) - real(0.05)) / real(0.3), real(0), real(1));
+    const T shepard = acc.shepard + wall.shepard;
+    const T edge_side = xsimd::min(xsimd::max((xsimd::abs(edge) - T(0.05)) / T(0.3), T(0)), T(1));
     // Diffusion correction: on where the Shepard sum says edge, and where the one-sided sum
     // says edge unless the Shepard sum is full (a bore, where spacing changes fast).
-    const real one_sided = std::max(std::clamp((real(0.9) - shepard) / real(0.3), real(0), real(1)),
-                                    shepard < real(0.97) ? edge_side : real(0));
-    one_sided_out[i] = one_sided;
-    real regulariser = 1;
-    if (config_.hybrid_pressure && edge_side > 0) {
-      const auto r = static_cast<std::size_t>(reach[i]);
-      const Reach& reach_i = *reaches_[r].reach;
-      const real ahead = std::clamp(sg[i] - offset_[r] - std::copysign(2 * h[i], edge), real(0), reach_i.length());
-      const real open = std::clamp((level[i] - reach_i.bed(ahead)) / d_i, real(0), real(1));
-      departure = std::max(departure, edge_side * open);
-      regulariser = (1 - edge_side) + edge_side * open;
+    T one_sided = xsimd::max(xsimd::min(xsimd::max((T(0.9) - shepard) / T(0.3), T(0)), T(1)),
+                             select(shepard < T(0.97), edge_side, T(0)));
+    T regulariser(1);
+    const auto at_edge = own && edge_side > T(0);
+    if (hybrid && xsimd::any(at_edge)) {  // the bed ahead, particle by particle (few: edges of the water)
+      alignas(64) real edge_lanes[simd_width], d_lanes[simd_width], open_lanes[simd_width] = {};
+      edge.store_aligned(edge_lanes);
+      d_i.store_aligned(d_lanes);
+      for (unsigned bits = lane_bits(at_edge); bits != 0; bits &= bits - 1) {
+        const unsigned k = static_cast<unsigned>(__builtin_ctz(bits));
+        const std::size_t i = i0 + k;
+        const auto r = static_cast<std::size_t>(reach[i]);
+        const Reach& reach_i = *reaches_[r].reach;
+        const real ahead = std::clamp(sg[i] - offset_[r] - std::copysign(2 * h[i], edge_lanes[k]), real(0), reach_i.length());
+        open_lanes[k] = std::clamp((level[i] - reach_i.bed(ahead)) / d_lanes[k], real(0), real(1));
+      }
+      const T open = T::load_aligned(open_lanes);
+      departure = select(at_edge, xsimd::max(departure, edge_side * open), departure);
+      regulariser = select(at_edge, (T(1) - edge_side) + edge_side * open, regulariser);
     }
-    shore_out[i] = 1 - regulariser;
-    real buffer_inv_lbar = inv_lbar;
-    if (role[i] != 0) {  // a buffer's far side is no edge of the water
-      one_sided_out[i] = 0;
-      shore_out[i] = 0;
-      regulariser = 1;
+    T shore = T(1) - regulariser;
+    const auto buffer = own && T::load_unaligned(role + i0) != T(0);
+    if (xsimd::any(buffer)) {  // a buffer's far side is no edge of the water
+      one_sided = select(buffer, T(0), one_sided);
+      shore = select(buffer, T(0), shore);
+      regulariser = select(buffer, T(1), regulariser);
       // A giving interface's lane is re-laid every step as a regular row (relay_giving_lane), but
       // its sums are cut at the strip's far end: lbar down to the 0.8 bound against the row's
       // 0.963, a 1 / lbar up to 1.2 times the row's, which held the reach's last metres about
       // 1 mm up (cases/coupled_uniform/README.md). It carries the row's own 1 / lbar. A receiving lane keeps its sums: with the
       // lattice value there the junction's 2D -> 1D level step grew from -0.47 to -0.75 %.
-      const int e = open_end_of(i);
-      if (e >= 0) {
+      alignas(64) real inv_lbar_lanes[simd_width];
+      inv_lbar.store_aligned(inv_lbar_lanes);
+      for (unsigned bits = lane_bits(buffer); bits != 0; bits &= bits - 1) {
+        const unsigned k = static_cast<unsigned>(__builtin_ctz(bits));
+        const int e = open_end_of(i0 + k);
+        if (e < 0) continue;
         const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
-        if (end.condition->is_interface() && !end.receiving()) buffer_inv_lbar = lattice_inv_lbar_;
+        if (end.condition->is_interface() && !end.receiving()) inv_lbar_lanes[k] = lattice_inv_lbar_;
       }
+      inv_lbar = T::load_aligned(inv_lbar_lanes);
     }
     // Quadratic in the departure: a switch linear in u would turn the O(1) regulariser
     // imbalance at a shoreline into a force proportional to u, i.e. exponential growth of
     // round-off; with the square, round-off (1e-16) stays round-off.
-    const real ratio = std::min(departure / config_.rest_threshold, real(1));
-    const real phi = config_.hybrid_pressure ? ratio * ratio * regulariser : real(1);
-    const StationSeries& sections = reaches_[static_cast<std::size_t>(reach[i])].reach->sections();
-    const SectionBlend blend{static_cast<std::uint32_t>(blend_k[i]), blend_t[i]};
-    inv_l_out[i] = inv_l;
-    inv_lbar_out[i] = buffer_inv_lbar;
-    div_out[i] = div_u;
-    grad_level_out[i] = grad_level;
-    phi_out[i] = phi;
-    P_out[i] = g * sections.thrust(blend, d[i]);
+    const T ratio = xsimd::min(departure / T(rest_threshold), T(1));
+    const T phi = hybrid ? ratio * ratio * regulariser : T(1);
+    store_lanes(one_sided_out, i0, count, one_sided);
+    store_lanes(shore_out, i0, count, shore);
+    store_lanes(inv_l_out, i0, count, inv_l);
+    store_lanes(inv_lbar_out, i0, count, inv_lbar);
+    store_lanes(div_out, i0, count, div_u);
+    store_lanes(grad_level_out, i0, count, grad_level);
+    store_lanes(phi_out, i0, count, phi);
   });
 }
 
@@ -656,39 +725,41 @@ void ReachModel::pass_rates() {
   real* dAdt = store_.data(f_.dAdt);
   real* dudt = store_.data(f_.dudt);
   const real g = config_.gravity, alpha = config_.alpha, beta = config_.beta;
-  auto particle_i = [&](auto tag, std::size_t i) {
-    using T = decltype(tag);
-    return ParticleI<T>{T(sg[i]), T(u[i]), T(A[i]),   T(h[i]), T(1 / h[i]),  T(c[i]),        T(level[i]),
-                        T(zb[i]), T(P[i]), T(phi[i]), T(B[i]), T(inv_l[i]), T(inv_lbar[i]), T(grad_level[i]),
-                        T(one_sided[i]), T(shore[i])};
-  };
   GhostSums<RateSums<real>>& ghost = scratch_->ghost_rates;
   ghost.start(store_.size());
   for_each_wall_pair([&](ParticleIndex i, ParticleIndex j, real wall) {
     // A mirrored ghost's surface slope is mirrored too.
-    rate_pair(ghost.write(i), particle_i(real{}, i), 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j],
-              B[j], inv_lbar[j], -grad_level[j], one_sided[j], shore[j], g, alpha, beta, true);
+    const ParticleI<real> pi{sg[i], u[i], A[i], h[i], 1 / h[i], c[i], level[i], zb[i], P[i], phi[i], B[i],
+                             inv_l[i], inv_lbar[i], grad_level[i], one_sided[i], shore[i]};
+    rate_pair(ghost.write(i), pi, 2 * wall - sg[j], -u[j], m[j], A[j], h[j], c[j], level[j], zb[j], P[j], B[j],
+              inv_lbar[j], -grad_level[j], one_sided[j], shore[j], g, alpha, beta, true);
   });
-  parallel_for_particles(search_.grid(), [&](ParticleIndex i, std::span<const IndexRange> candidates) {
+  const std::size_t binned = scratch_->binned, padded = store_.padded_size();
+  parallel_for_blocks_1d(binned, scratch_->candidates_begin.data(), scratch_->candidates_end.data(),
+                         [&](std::size_t i0, std::size_t count, std::ptrdiff_t k_lo, std::ptrdiff_t k_hi) {
     using T = real_batch;
-    const ParticleI<T> pi = particle_i(T{}, i);
+    const auto own_at = [&](const real* p) { return T::load_unaligned(p + i0); };
+    const T h_i = own_at(h);
+    const ParticleI<T> pi{own_at(sg),  own_at(u),    own_at(A),        h_i,          T(1) / h_i,       own_at(c),
+                          own_at(level), own_at(zb), own_at(P),        own_at(phi),  own_at(B),        own_at(inv_l),
+                          own_at(inv_lbar), own_at(grad_level), own_at(one_sided), own_at(shore)};
     RateSums<T> acc;
-    const auto pair = [&](std::size_t j, const auto& lanes) {
-      rate_pair(acc, pi, load_at<T>(sg, j), load_at<T>(u, j), load_at<T>(m, j), load_at<T>(A, j), load_at<T>(h, j),
-                load_at<T>(c, j), load_at<T>(level, j), load_at<T>(zb, j), load_at<T>(P, j),
-                load_at<T>(B, j), load_at<T>(inv_lbar, j), load_at<T>(grad_level, j), load_at<T>(one_sided, j),
-                load_at<T>(shore, j), g, alpha, beta, lanes);
-    };
-    for_each_candidate_within_1d<T>(candidates, sg, h, sg[i], h[i], Kernel::support, pair);
+    for_each_offset_within_1d(i0, count, k_lo, k_hi, binned, padded, sg, h, Kernel::support,
+                              [&](std::ptrdiff_t j0, const auto& lanes) {
+      const auto at = [&](const real* p) { return load_shifted(p, j0, binned, padded); };
+      rate_pair(acc, pi, at(sg), at(u), at(m), at(A), at(h), at(c), at(level), at(zb), at(P), at(B), at(inv_lbar),
+                at(grad_level), at(one_sided), at(shore), g, alpha, beta, lanes);
+    });
+    const RateSums<T> wall = ghost_lanes(ghost, i0, count);
     // Continuity DA/Dt = -A du/ds with the renormalised divergence: the relative change of A
     // follows the relative change of the particle spacing (MODEL.md trap b). Near a shore the
     // diffusion's linear part comes out in full (see rate_pair).
-    const real zone = std::max({shore[i], horizontal_max(acc.shore_zone), ghost[i].shore_zone});
-    dAdt[i] = -A[i] * div[i] + horizontal_sum(acc.diffusion) + ghost[i].diffusion -
-              zone * (horizontal_sum(acc.diffusion_linear) + ghost[i].diffusion_linear);
+    const T zone = xsimd::max(pi.shore, xsimd::max(acc.shore_zone, wall.shore_zone));
+    store_lanes(dAdt, i0, count, -pi.A * own_at(div) + acc.diffusion + wall.diffusion -
+                                     zone * (acc.diffusion_linear + wall.diffusion_linear));
     // At a shore the level term is -g times i's renormalised surface slope, exact for a planar
     // surface even one-sided (Bonet & Lok 1999), so the edge moves with the water body.
-    dudt[i] = horizontal_sum(acc.du) + ghost[i].du - shore[i] * g * grad_level[i];
+    store_lanes(dudt, i0, count, acc.du + wall.du - pi.shore * T(g) * pi.grad_level);
   });
 }
 

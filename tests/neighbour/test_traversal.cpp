@@ -5,6 +5,7 @@
 // candidates within reach of the pair's larger h: the same sums to round-off in fewer batches.
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -166,4 +167,57 @@ TEST_CASE("for_each_candidate_within_1d: the full traversal's sums in fewer batc
   // inlined bodies may be contracted into FMAs differently: an ulp or two.
   check_within_1d<real>("scalar", 1e-15);
   check_within_1d<real_batch>("SIMD", 1e-14);
+}
+
+namespace {
+
+/// The same row's sums with lanes over consecutive particles (parallel_for_blocks_1d and
+/// for_each_offset_within_1d), and the offsets visited.
+std::pair<std::vector<real>, std::size_t> row_sums_by_block(const Row& s, const NeighbourSearch& search, real support) {
+  const real *x = s.store.data(s.x), *h = s.store.data(s.h);
+  std::vector<std::uint32_t> begin, end;
+  const std::size_t binned = candidate_bounds_1d(search.grid(), begin, end);
+  std::vector<real> sums(binned, 0);
+  std::atomic<std::size_t> offsets{0};
+  parallel_for_blocks_1d(binned, begin.data(), end.data(),
+                         [&](std::size_t i0, std::size_t count, std::ptrdiff_t k_lo, std::ptrdiff_t k_hi) {
+    using T = real_batch;
+    T acc(0);
+    const T xi = T::load_unaligned(x + i0), hi = T::load_unaligned(h + i0);
+    for_each_offset_within_1d(i0, count, k_lo, k_hi, binned, s.store.padded_size(), x, h, support,
+                              [&](std::ptrdiff_t j0, const auto& lanes) {
+      ++offsets;
+      const T xj = load_shifted(x, j0, binned, s.store.padded_size()), hj = load_shifted(h, j0, binned, s.store.padded_size());
+      acc += xsimd::select(lanes, Kernel1::value(xsimd::abs(xi - xj), T(2) / (hi + hj)), T(0));
+    });
+    alignas(64) real lanes[simd_width];
+    acc.store_aligned(lanes);
+    for (std::size_t k = 0; k < count; ++k) sums[i0 + k] = lanes[k];
+  });
+  return {sums, offsets.load()};
+}
+
+}  // namespace
+
+TEST_CASE("for_each_offset_within_1d: lanes over consecutive particles get the full traversal's sums") {
+  Row s;
+  NeighbourSearch search(1, SortPolicy{});
+  search.update(s.store, s.x, s.x, s.h, 0, 3.2);
+  const auto [full, all_batches] = row_sums<real>(s, search, 0);
+  const auto [blocked, offsets] = row_sums_by_block(s, search, Kernel1::support);
+  REQUIRE(blocked.size() == full.size());
+  real worst = 0;
+  for (std::size_t i = 0; i < full.size(); ++i) worst = std::max(worst, std::abs(blocked[i] - full[i]) / full[i]);
+  const double per_particle = static_cast<double>(offsets) / static_cast<double>(full.size());
+  std::printf("1D traversal by blocks of %zu particles: %.2f batches a particle (the scalar traversal: %.2f "
+              "candidates), largest relative difference %.2e\n",
+              simd_width, per_particle, static_cast<double>(all_batches) / static_cast<double>(full.size()), worst);
+  CHECK(worst <= 1e-14);
+  // About one batch a particle: the lanes share their offsets (with 8 lanes and about 7 neighbours).
+  CHECK(per_particle < 1.5);
+  // A reach short of the support drops pairs (the check above can fail).
+  const auto [short_sums, short_offsets] = row_sums_by_block(s, search, 0.6 * Kernel1::support);
+  real lost = 0;
+  for (std::size_t i = 0; i < full.size(); ++i) lost = std::max(lost, std::abs(short_sums[i] - full[i]) / full[i]);
+  CHECK(lost > 1e-3);
 }

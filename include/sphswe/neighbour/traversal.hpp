@@ -10,7 +10,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
+#include <algorithm>
 #include <bit>
+#include <cstdint>
+#include <vector>
 #include <span>
 
 #include "sphswe/neighbour/cell_grid.hpp"
@@ -127,6 +130,102 @@ inline void parallel_for_particles(const CellGrid& grid, ParticleBody&& particle
         for (ParticleIndex i = own.begin; i != own.end; ++i) particle_body(i, candidates);
       },
       grain);
+}
+
+
+// ---- 1D: vectorised over particles ----------------------------------------------------------
+// In 1D the sorted order is the order along the axis, so the j-th neighbour of particle i sits
+// at about i + k for the same few offsets k whichever i it is. A reach's pair passes therefore
+// take batch_width consecutive particles i as the lanes and pair lane i with j = i + k, one
+// offset at a time: about one batch a particle (as for_each_candidate_within_1d), but the
+// accumulators are the particles' own lanes, so no horizontal sums, and what follows the pair
+// loop (the renormalisation, switches and rates) runs a batch of particles at once too. With
+// about five neighbours a 1D particle spent most of its time there (the moments pass: about
+// 85 % of its samples outside the pair loop).
+
+/// Per binned particle, the bounds [begin, end) of its cell's candidate ranges (in 1D one
+/// interval of sorted order); `binned` is the number of binned particles.
+inline std::size_t candidate_bounds_1d(const CellGrid& grid, std::vector<std::uint32_t>& begin,
+                                       std::vector<std::uint32_t>& end) {
+  const std::size_t binned = grid.cell_count() == 0 ? 0 : grid.cell(grid.cell_count() - 1).end;
+  begin.resize(binned);
+  end.resize(binned);
+  for (std::size_t c = 0; c < grid.cell_count(); ++c) {
+    std::size_t lo = SIZE_MAX, hi = 0;
+    for (const IndexRange& range : grid.neighbour_ranges(c))
+      lo = std::min<std::size_t>(lo, range.begin), hi = std::max<std::size_t>(hi, range.end);
+    const IndexRange own = grid.cell(c);
+    for (ParticleIndex i = own.begin; i != own.end; ++i) {
+      begin[i] = static_cast<std::uint32_t>(lo);
+      end[i] = static_cast<std::uint32_t>(hi);
+    }
+  }
+  return binned;
+}
+
+/// Lane mask "lo <= j0 + lane < hi" (j0 may be negative).
+inline real_batch_bool lanes_in(std::ptrdiff_t j0, std::ptrdiff_t lo, std::ptrdiff_t hi) noexcept {
+  alignas(64) static constexpr real lane_index[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  static_assert(real_batch::size <= 16);
+  const real_batch j = real_batch::load_aligned(lane_index) + real_batch(static_cast<real>(j0));
+  return j >= real_batch(static_cast<real>(lo)) && j < real_batch(static_cast<real>(hi));
+}
+
+/// The batch p[j0 + lane]; lanes outside [0, size) read p[0] or p[size - 1] (the caller masks
+/// them off). `padded` is how far a plain load may read.
+inline real_batch load_shifted(const real* p, std::ptrdiff_t j0, std::size_t size, std::size_t padded) noexcept {
+  if (j0 >= 0 && static_cast<std::size_t>(j0) + real_batch::size <= padded) return real_batch::load_unaligned(p + j0);
+  alignas(64) real lanes[real_batch::size];
+  for (std::size_t k = 0; k < real_batch::size; ++k) {
+    const std::ptrdiff_t j = std::clamp<std::ptrdiff_t>(j0 + static_cast<std::ptrdiff_t>(k), 0,
+                                                       static_cast<std::ptrdiff_t>(size) - 1);
+    lanes[k] = p[j];
+  }
+  return real_batch::load_aligned(lanes);
+}
+
+/// Runs block_body(i0, count, k_lo, k_hi) in parallel for every block of batch_width
+/// consecutive binned particles i0 ... i0 + count - 1, where [k_lo, k_hi] are the offsets
+/// j - i that cover every lane's candidate bounds (candidate_bounds_1d).
+template <class BlockBody>
+inline void parallel_for_blocks_1d(std::size_t binned, const std::uint32_t* begin, const std::uint32_t* end,
+                                   BlockBody&& block_body, std::size_t grain = 4) {
+  constexpr std::size_t width = real_batch::size;
+  const std::size_t blocks = (binned + width - 1) / width;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, grain), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      const std::size_t i0 = b * width, count = std::min(width, binned - i0);
+      std::ptrdiff_t k_lo = PTRDIFF_MAX, k_hi = PTRDIFF_MIN;
+      for (std::size_t l = 0; l < count; ++l) {
+        const auto i = static_cast<std::ptrdiff_t>(i0 + l);
+        k_lo = std::min(k_lo, static_cast<std::ptrdiff_t>(begin[i0 + l]) - i);
+        k_hi = std::max(k_hi, static_cast<std::ptrdiff_t>(end[i0 + l]) - 1 - i);
+      }
+      block_body(i0, count, k_lo, k_hi);
+    }
+  });
+}
+
+/// Within a block (i0, count, k_lo, k_hi), calls pair(j0, lanes) for every offset k with
+/// j0 = i0 + k where some lane i has j = i + k inside the store and within `support` x
+/// max(h_i, h_j) of it; `lanes` marks those lanes (every pair term is a kernel of h_i, h_j
+/// or their mean, zero beyond that). The pair body loads its j values with load_shifted.
+template <class PairBody>
+inline void for_each_offset_within_1d(std::size_t i0, std::size_t count, std::ptrdiff_t k_lo, std::ptrdiff_t k_hi,
+                                      std::size_t size, std::size_t padded, const real* x, const real* h,
+                                      real support, PairBody&& pair) {
+  using T = real_batch;
+  const T reach_factor(support * (1 + 1e-12));  // a hair wide, as kernel_reach
+  const auto base = static_cast<std::ptrdiff_t>(i0);
+  const T xi = T::load_unaligned(x + i0), hi = T::load_unaligned(h + i0);
+  const auto own = lanes_in(0, 0, static_cast<std::ptrdiff_t>(count));
+  for (std::ptrdiff_t k = k_lo; k <= k_hi; ++k) {
+    const std::ptrdiff_t j0 = base + k;
+    const auto inside = own && lanes_in(j0, 0, static_cast<std::ptrdiff_t>(size));
+    const T xj = load_shifted(x, j0, size, padded), hj = load_shifted(h, j0, size, padded);
+    const auto lanes = inside && xsimd::abs(xi - xj) < reach_factor * xsimd::max(hi, hj);
+    if (xsimd::any(lanes)) pair(j0, lanes);
+  }
 }
 
 }  // namespace sphswe
