@@ -270,6 +270,8 @@ StationSeries::StationSeries(const std::vector<Station>& stations, real d_max, s
     tables_.push_back(tables_.front());
     invert_.push_back(invert_.front());
   }
+  same_shape_.assign(tables_.size(), 0);
+  for (std::size_t k = 0; k + 1 < tables_.size(); ++k) same_shape_[k] = tables_[k].same_as(tables_[k + 1]);
 }
 
 SectionBlend StationSeries::blend_at(real s) const noexcept {
@@ -282,9 +284,17 @@ SectionBlend StationSeries::blend_at(real s) const noexcept {
   return {static_cast<std::uint32_t>(k), (s - chainage_[k]) / (chainage_[k + 1] - chainage_[k])};
 }
 
+bool SectionTable::same_as(const SectionTable& other) const noexcept {
+  const auto same_interval = [](const Interval& a, const Interval& b) {
+    return a.d == b.d && a.A == b.A && a.B == b.B && a.dB == b.dB && a.I1 == b.I1 && a.P == b.P && a.dP == b.dP;
+  };
+  return last_ == other.last_ && d_max_ == other.d_max_ && inv_step_ == other.inv_step_ && inv_bin_ == other.inv_bin_ &&
+         first_ == other.first_ && std::equal(cells_.begin(), cells_.end(), other.cells_.begin(), other.cells_.end(), same_interval);
+}
+
 real StationSeries::depth_of_area(const SectionBlend& b, real A) const noexcept {
   const SectionTable& p = tables_[b.k];
-  if (b.t == 0) return p.depth_of_area(A);
+  if (one_table(b)) return p.depth_of_area(A);
   if (!(A > 0)) return A == A ? real(0) : A;
   if (b.t != b.t) return b.t;
   // Each station's own inverse brackets the root: at the smaller one both areas are <= A.

@@ -418,3 +418,26 @@ TEST_CASE("invalid geometry throws InputError naming the problem") {
                     "station 1 (chainage 0): chainage must increase");
   check_input_error([] { StationSeries({{0, CrossSection::rectangular(1), std::nan("")}}, 1); }, "invert elevation");
 }
+
+TEST_CASE("station series: between two stations of one shape only the invert is blended") {
+  // A reach of one section on a slope (cases/coupled_uniform): the geometry is station k's
+  // table alone, value for value, as at the stations; a blend would only add round-off.
+  const StationSeries sloped({{0, CrossSection::trapezoidal(3, 1.5, 1.5), 0.6}, {200, CrossSection::trapezoidal(3, 1.5, 1.5), 0.4}}, 8);
+  const StationSeries one({{0, CrossSection::trapezoidal(3, 1.5, 1.5), 0.5}}, 8);
+  const SectionBlend b = sloped.blend_at(73), station = one.blend_at(0);
+  CHECK(b.t > 0);
+  CHECK(sloped.one_table(b));
+  CHECK_FALSE(StationSeries({{0, CrossSection::rectangular(4), 10}, {100, CrossSection::rectangular(4.5), 9}}, 10)
+                  .one_table(b));  // two shapes: blended
+  CHECK(sloped.invert(b) == doctest::Approx(0.6 - 0.2 * 73.0 / 200));
+  for (const real d : geometric_depths(1e-6, 8, 50)) {
+    CHECK(sloped.area(b, d) == one.area(station, d));
+    CHECK(sloped.thrust(b, d) == one.thrust(station, d));
+    const real A = one.area(station, d);
+    CHECK(sloped.depth_of_area(b, A) == one.depth_of_area(station, A));
+  }
+  // A NaN blend (a NaN position) still gives NaN, as between stations of two shapes.
+  const SectionBlend lost = sloped.blend_at(std::numeric_limits<real>::quiet_NaN());
+  CHECK(std::isnan(sloped.depth_of_area(lost, 1.0)));
+  CHECK(std::isnan(sloped.area(lost, 1.0)));
+}

@@ -140,6 +140,8 @@ class SectionTable {
 
   real max_depth() const noexcept { return d_max_; }
   std::size_t nodes() const noexcept { return last_ + 1; }
+  /// The same table value for value (two stations of one shape, whatever their inverts).
+  bool same_as(const SectionTable& other) const noexcept;
 
  private:
   // One node interval, from its left node: values there and slopes (one cache line or so).
@@ -188,6 +190,10 @@ class StationSeries {
 
   /// O(log stations); callers cache it per particle.
   SectionBlend blend_at(real s) const noexcept;
+  /// Whether the geometry at b is station k's alone: at a station, or between two of the same
+  /// shape (a reach of one section whose invert slopes; only the invert is blended there, and
+  /// each query takes one table's lookup instead of two).
+  bool one_table(const SectionBlend& b) const noexcept { return b.t == 0 || (same_shape_[b.k] != 0 && b.t == b.t); }
 
   /// Bed (invert) elevation (m).
   real invert(const SectionBlend& b) const noexcept {
@@ -217,11 +223,12 @@ class StationSeries {
   template <class F>
   real mix(const SectionBlend& b, F value) const noexcept {
     const real at_k = value(tables_[b.k]);
-    return b.t == 0 ? at_k : (1 - b.t) * at_k + b.t * value(tables_[b.k + 1]);
+    return one_table(b) ? at_k : (1 - b.t) * at_k + b.t * value(tables_[b.k + 1]);
   }
   std::vector<real> chainage_;
   std::vector<real> invert_;         ///< per table (a lone station is stored twice)
   std::vector<SectionTable> tables_;  ///< at least 2, so k + 1 is always a valid index
+  std::vector<std::uint8_t> same_shape_;  ///< per table k: tables k and k + 1 are the same (SectionTable::same_as)
 };
 
 }  // namespace sphswe::swe1d
