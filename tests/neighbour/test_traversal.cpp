@@ -1,8 +1,9 @@
 // neighbour/traversal.hpp: for_each_candidate_within_2d skips only candidate batches with no
 // lane within its pair's support, so a kernel sum over it equals the full traversal's bit for
 // bit (scalar and SIMD), while it visits fewer batches; with a support short of the kernel's it
-// loses pairs (the check can fail). for_each_candidate_within_1d trims each range to the
-// candidates within reach of the pair's larger h: the same sums to round-off in fewer batches.
+// loses pairs (the check can fail). In 1D, for_each_offset_within_1d pairs a block of
+// consecutive particles (the lanes) with j = i + k offset by offset: the full traversal's sums
+// in about one batch a particle.
 #include <doctest/doctest.h>
 
 #include <atomic>
@@ -113,9 +114,9 @@ struct Row : testing::PointStore {
 
 using Kernel1 = WendlandC2<1>;
 
-/// Sum over j of W(r_ij, (h_i + h_j) / 2) per i, and the batches the pair body saw.
+/// Sum over j of W(r_ij, (h_i + h_j) / 2) per i over every candidate, and the candidates (T = real) or batches seen.
 template <class T>
-std::pair<std::vector<real>, std::size_t> row_sums(const Row& s, const NeighbourSearch& search, real support) {
+std::pair<std::vector<real>, std::size_t> row_sums(const Row& s, const NeighbourSearch& search) {
   const real *x = s.store.data(s.x), *h = s.store.data(s.h);
   std::vector<real> sums(s.store.size(), 0);
   std::size_t batches = 0;
@@ -130,8 +131,7 @@ std::pair<std::vector<real>, std::size_t> row_sums(const Row& s, const Neighbour
         if constexpr (std::is_same_v<T, real>) acc += lanes ? w : real(0);
         else acc += xsimd::select(lanes, w, T(0));
       };
-      if (support > 0) for_each_candidate_within_1d<T>(grid.neighbour_ranges(c), x, h, x[i], h[i], support, body);
-      else for_each_candidate<T>(grid.neighbour_ranges(c), body);
+      for_each_candidate<T>(grid.neighbour_ranges(c), body);
       if constexpr (std::is_same_v<T, real>) sums[i] = acc;
       else sums[i] = horizontal_sum(acc);
     }
@@ -139,35 +139,7 @@ std::pair<std::vector<real>, std::size_t> row_sums(const Row& s, const Neighbour
   return {sums, batches};
 }
 
-template <class T>
-void check_within_1d(const char* what, real tolerance) {
-  Row s;
-  NeighbourSearch search(1, SortPolicy{});
-  search.update(s.store, s.x, s.x, s.h, 0, 3.2);
-  const auto [full, all_batches] = row_sums<T>(s, search, 0);
-  const auto [trimmed, trimmed_batches] = row_sums<T>(s, search, Kernel1::support);
-  real worst = 0;
-  for (std::size_t i = 0; i < full.size(); ++i) worst = std::max(worst, std::abs(trimmed[i] - full[i]) / full[i]);
-  std::printf("1D traversal trimmed to the pair's support (%s): %zu of %zu batches visited, largest relative "
-              "difference %.2e\n",
-              what, trimmed_batches, all_batches, worst);
-  CHECK(worst <= tolerance);
-  CHECK(trimmed_batches < all_batches);
-  // Trimmed to a reach short of the support, pairs are lost (the check above can fail).
-  const auto [short_sums, short_batches] = row_sums<T>(s, search, 0.6 * Kernel1::support);
-  real lost = 0;
-  for (std::size_t i = 0; i < full.size(); ++i) lost = std::max(lost, std::abs(short_sums[i] - full[i]) / full[i]);
-  CHECK(lost > 1e-3);
-}
-
 }  // namespace
-
-TEST_CASE("for_each_candidate_within_1d: the full traversal's sums in fewer batches") {
-  // Scalar: the same terms in the same order (only zeros at the ends skipped), but the two
-  // inlined bodies may be contracted into FMAs differently: an ulp or two.
-  check_within_1d<real>("scalar", 1e-15);
-  check_within_1d<real_batch>("SIMD", 1e-14);
-}
 
 namespace {
 
@@ -203,7 +175,7 @@ TEST_CASE("for_each_offset_within_1d: lanes over consecutive particles get the f
   Row s;
   NeighbourSearch search(1, SortPolicy{});
   search.update(s.store, s.x, s.x, s.h, 0, 3.2);
-  const auto [full, all_batches] = row_sums<real>(s, search, 0);
+  const auto [full, all_batches] = row_sums<real>(s, search);
   const auto [blocked, offsets] = row_sums_by_block(s, search, Kernel1::support);
   REQUIRE(blocked.size() == full.size());
   real worst = 0;

@@ -80,35 +80,6 @@ inline void for_each_candidate_within_2d(std::span<const IndexRange> ranges, con
   });
 }
 
-/// As for_each_candidate in 1D, but each range is first trimmed to its first and last
-/// candidates j within `support` x max(h_i, h_j) of x_i (where every pair term that is a kernel
-/// of h_i, h_j or their mean ends), and the batches start at the first of them. Cells are sized
-/// by the largest h anywhere, so after a rarefaction has stretched a few particles the 3 cells
-/// hold 15-17 candidates for the 5 or so a particle at rest reaches: 2.3-2.5 batches a particle
-/// untrimmed, mostly one trimmed. Candidates between the two ends that are out of reach are
-/// still visited (the kernels are zero there). The lanes move with the first candidate: where
-/// a particle's span is one batch wide or less, its terms only rotate across the lanes, and the
-/// horizontal sum's pairwise tree (avx512: lane k with k + 4, then k + 2, then k + 1) is the
-/// same under rotation, so the sums are for_each_candidate's bit for bit; wider spans may
-/// differ in round-off.
-template <class T, class PairBody>
-inline void for_each_candidate_within_1d(std::span<const IndexRange> ranges, const real* x, const real* h, real xi,
-                                         real hi, real support, PairBody&& pair) {
-  constexpr std::size_t width = batch_width<T>;
-  const T reach_factor(support * (1 + 1e-12));  // a hair wide: q >= 2 must fail in the pair body's own rounding too
-  for (const IndexRange& range : ranges) {
-    std::size_t first = range.end, last = range.begin;
-    for (std::size_t j = range.begin; j < range.end; j += width) {
-      const T reach = reach_factor * xsimd::max(T(hi), load_at<T>(h, j));
-      const unsigned near = lane_bits(lanes_before<T>(j, range.end) && xsimd::abs(T(xi) - load_at<T>(x, j)) < reach);
-      if (near == 0) continue;
-      if (first == range.end) first = j + static_cast<std::size_t>(std::countr_zero(near));
-      last = j + static_cast<std::size_t>(std::bit_width(near)) - 1;
-    }
-    for (std::size_t j = first; j <= last && j < range.end; j += width) pair(j, lanes_before<T>(j, last + 1));
-  }
-}
-
 /// Runs cell_body(cell) for every occupied cell, in parallel over blocks of consecutive
 /// (Morton-ordered, hence compact) cells.
 template <class CellBody>
@@ -137,7 +108,7 @@ inline void parallel_for_particles(const CellGrid& grid, ParticleBody&& particle
 // In 1D the sorted order is the order along the axis, so the j-th neighbour of particle i sits
 // at about i + k for the same few offsets k whichever i it is. A reach's pair passes therefore
 // take batch_width consecutive particles i as the lanes and pair lane i with j = i + k, one
-// offset at a time: about one batch a particle (as for_each_candidate_within_1d), but the
+// offset at a time: about one batch a particle (as a per-particle walk trimmed to the reach was), but the
 // accumulators are the particles' own lanes, so no horizontal sums, and what follows the pair
 // loop (the renormalisation, switches and rates) runs a batch of particles at once too. With
 // about five neighbours a 1D particle spent most of its time there (the moments pass: about
