@@ -233,10 +233,8 @@ SectionTable::SectionTable(const CrossSection& section, real d_max, std::size_t 
   first_[bins + 1] = static_cast<std::uint32_t>(last_);
 }
 
-real SectionTable::depth_of_area(real A) const noexcept {
-  if (!(A > 0)) return A == A ? real(0) : A;
+std::size_t SectionTable::area_interval(real A, real q) const noexcept {
   const std::size_t bins = first_.size() - 2;
-  const real q = std::sqrt(A) * inv_bin_;
   const std::size_t k = q < static_cast<real>(bins) ? static_cast<std::size_t>(q) : bins;
   std::size_t i = first_[k];
   while (i > 0 && cells_[i].A > A) --i;  // the bin index may be off by one from rounding
@@ -248,8 +246,47 @@ real SectionTable::depth_of_area(real A) const noexcept {
     i = static_cast<std::size_t>(it - cells_.begin()) - 1;
   }
   while (i < last_ && cells_[i + 1].A <= A) ++i;
-  const Interval& c = cells_[i];
+  return i;
+}
+
+real SectionTable::depth_of_area(real A) const noexcept {
+  if (!(A > 0)) return A == A ? real(0) : A;
+  const Interval& c = cells_[area_interval(A, std::sqrt(A) * inv_bin_)];
   return c.d + quadratic_offset(c.B, c.dB, A - c.A);
+}
+
+real_batch SectionTable::depth_of_area(const real_batch& A) const noexcept {
+  using T = real_batch;
+  alignas(64) real a[simd_width], q[simd_width], d0[simd_width], A0[simd_width], B0[simd_width], dB0[simd_width];
+  A.store_aligned(a);
+  (xsimd::sqrt(A) * T(inv_bin_)).store_aligned(q);
+  for (std::size_t l = 0; l < simd_width; ++l) {
+    const Interval& c = a[l] > 0 ? cells_[area_interval(a[l], q[l])] : cells_[0];
+    d0[l] = c.d, A0[l] = c.A, B0[l] = c.B, dB0[l] = c.dB;
+  }
+  // quadratic_offset, a batch at a time.
+  const T B = T::load_aligned(B0), dB = T::load_aligned(dB0), dA = A - T::load_aligned(A0);
+  const T den = B + xsimd::sqrt(xsimd::max(B * B + T(2) * dB * dA, T(0)));
+  const T d = T::load_aligned(d0) + select(den > T(0), T(2) * dA / den, T(0));
+  return select(A > T(0), d, select(A == A, T(0), A));  // no area: dry; NaN stays NaN
+}
+
+SectionTable::Geometry SectionTable::geometry(const real_batch& depth) const noexcept {
+  using T = real_batch;
+  alignas(64) real u0[simd_width], A0[simd_width], B0[simd_width], dB0[simd_width], I0[simd_width], P0[simd_width],
+      dP0[simd_width];
+  depth.store_aligned(u0);
+  for (std::size_t l = 0; l < simd_width; ++l) {
+    const Interval& c = cell(u0[l]);  // u0[l] becomes the offset into the interval
+    A0[l] = c.A, B0[l] = c.B, dB0[l] = c.dB, I0[l] = c.I1, P0[l] = c.P, dP0[l] = c.dP;
+  }
+  const T u = T::load_aligned(u0), A = T::load_aligned(A0), B = T::load_aligned(B0), dB = T::load_aligned(dB0);
+  Geometry g;
+  g.B = B + dB * u;
+  g.A = A + u * (B + T(0.5) * dB * u);
+  g.P = T::load_aligned(P0) + T::load_aligned(dP0) * u;
+  g.I1 = T::load_aligned(I0) + u * (A + u * (T(0.5) * B + dB * u * (T(1) / T(6))));
+  return g;
 }
 
 StationSeries::StationSeries(const std::vector<Station>& stations, real d_max, std::size_t nodes) {

@@ -350,7 +350,7 @@ void ReachModel::split_thin_particles() {
 }
 
 void ReachModel::derive_particle_state() {
-  // Per particle: section blend, bed, depth from area, width, level, celerity, h.
+  // Per particle: section blend, bed, depth from area, width, level, celerity, h, thrust.
   const real g = config_.gravity;
   const real h_limit = std::min(h_cap_, search_.h_limit());
   const std::size_t n = store_.size();
@@ -362,26 +362,76 @@ void ReachModel::derive_particle_state() {
   real *level = store_.data(f_.level), *c = store_.data(f_.c), *radius = store_.data(f_.radius), *h = store_.data(f_.h);
   real* P = store_.data(f_.P);
   const bool by_summation = config_.depth_by_summation;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const auto r = static_cast<std::size_t>(reach[i]);
+  const auto one = [&](std::size_t i) {
+    const auto r = static_cast<std::size_t>(reach[i]);
+    const StationSeries& sections = reaches_[r].reach->sections();
+    const real s = sg[i] - offset_[r];
+    const SectionBlend blend = sections.blend_at(s);
+    const real d = sections.depth_of_area(blend, A[i]);
+    const real B = std::max(sections.top_width(blend, d), real(1e-12));
+    const real zb = bed_at(r, blend, s);
+    s_out[i] = s;
+    blend_k[i] = static_cast<real>(blend.k);
+    blend_t[i] = blend.t;
+    d_out[i] = d;
+    B_out[i] = B;
+    zb_out[i] = zb;
+    level[i] = zb + d;
+    c[i] = std::sqrt(g * A[i] / B);
+    radius[i] = sections.hydraulic_radius(blend, d);
+    P[i] = g * sections.thrust(blend, d);  // the pressure force over the section
+    if (!by_summation) h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[r]), h_limit);
+  };
+  // A block of particles of one reach whose geometry is one table's (a prismatic stretch, the
+  // common case) takes its depth and section geometry a batch at a time: the square roots and
+  // divisions were most of this pass. Lane for lane the same operations as `one` (round-off).
+  const std::size_t blocks = n / simd_width;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks + 1, 128), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t b = range.begin(); b != range.end(); ++b) {
+      const std::size_t i0 = b * simd_width;
+      if (b == blocks) {  // the tail
+        for (std::size_t i = i0; i < n; ++i) one(i);
+        continue;
+      }
+      const auto r = static_cast<std::size_t>(reach[i0]);
       const StationSeries& sections = reaches_[r].reach->sections();
-      const real s = sg[i] - offset_[r];
-      const SectionBlend blend = sections.blend_at(s);
-      const real d = sections.depth_of_area(blend, A[i]);
-      const real B = std::max(sections.top_width(blend, d), real(1e-12));
-      const real zb = bed_at(r, blend, s);
-      s_out[i] = s;
-      blend_k[i] = static_cast<real>(blend.k);
-      blend_t[i] = blend.t;
-      d_out[i] = d;
-      B_out[i] = B;
-      zb_out[i] = zb;
-      level[i] = zb + d;
-      c[i] = std::sqrt(g * A[i] / B);
-      radius[i] = sections.hydraulic_radius(blend, d);
-      P[i] = g * sections.thrust(blend, d);  // the pressure force over the section (the moments pass used to)
-      if (!by_summation) h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[r]), h_limit);
+      alignas(64) real zb_lanes[simd_width];
+      bool batch = true;
+      std::uint32_t k = 0;
+      for (std::size_t l = 0; l < simd_width && batch; ++l) {
+        const std::size_t i = i0 + l;
+        const real s = sg[i] - offset_[r];
+        const SectionBlend blend = sections.blend_at(s);
+        if (l == 0) k = blend.k;
+        batch = static_cast<std::size_t>(reach[i]) == r && sections.one_table(blend) && blend.k == k;
+        s_out[i] = s;
+        blend_k[i] = static_cast<real>(blend.k);
+        blend_t[i] = blend.t;
+        zb_lanes[l] = bed_at(r, blend, s);
+      }
+      if (!batch) {
+        for (std::size_t i = i0; i < i0 + simd_width; ++i) one(i);
+        continue;
+      }
+      using T = real_batch;
+      // std::max and std::min lane by lane, NaN where they give NaN (the SIMD instructions differ).
+      const auto max = [](const T& a, const T& b) { return select(a < b, b, a); };
+      const auto min = [](const T& a, const T& b) { return select(b < a, b, a); };
+      const SectionTable& table = sections.table(k);
+      const T area = T::load_unaligned(A + i0);
+      const T d = table.depth_of_area(area);
+      const SectionTable::Geometry geometry = table.geometry(d);
+      const T B = max(geometry.B, T(1e-12));
+      const T zb = T::load_aligned(zb_lanes);
+      d.store_unaligned(d_out + i0);
+      B.store_unaligned(B_out + i0);
+      zb.store_unaligned(zb_out + i0);
+      (zb + d).store_unaligned(level + i0);
+      xsimd::sqrt(T(g) * area / B).store_unaligned(c + i0);
+      select(geometry.P > T(0), geometry.A / geometry.P, T(0)).store_unaligned(radius + i0);
+      (T(g) * geometry.I1).store_unaligned(P + i0);
+      if (!by_summation)
+        min(max(T(config_.h_factor) * T::load_unaligned(m + i0) / area, T(h_floor_[r])), T(h_limit)).store_unaligned(h + i0);
     }
   });
 }

@@ -441,3 +441,38 @@ TEST_CASE("station series: between two stations of one shape only the invert is 
   CHECK(std::isnan(sloped.depth_of_area(lost, 1.0)));
   CHECK(std::isnan(sloped.area(lost, 1.0)));
 }
+
+TEST_CASE("section tables a batch at a time: the scalar queries' values lane by lane") {
+  // The 1D state of a block of particles (ReachModel::derive_particle_state) takes its depth and
+  // geometry this way; every shape, depths across the whole table, and the edge cases.
+  for (const CrossSection& section : {CrossSection::rectangular(4), CrossSection::trapezoidal(2, 1, 1.5), w_section(),
+                                      compound_section()}) {
+    const SectionTable table(section, 9);
+    std::vector<real> depths = geometric_depths(1e-9, 12, 203);  // past d_max too
+    depths.insert(depths.end(), {0, -1, std::numeric_limits<real>::quiet_NaN()});
+    while (depths.size() % simd_width != 0) depths.push_back(1);
+    real worst = 0;
+    std::size_t nan_kept = 0;
+    for (std::size_t k = 0; k < depths.size(); k += simd_width) {
+      alignas(64) real area[simd_width], d_out[simd_width], B[simd_width], A[simd_width], P[simd_width], I1[simd_width];
+      for (std::size_t l = 0; l < simd_width; ++l) area[l] = depths[k + l] > 0 ? table.area(depths[k + l]) : depths[k + l];
+      const real_batch d = table.depth_of_area(real_batch::load_aligned(area));
+      d.store_aligned(d_out);
+      const SectionTable::Geometry g = table.geometry(d);
+      g.B.store_aligned(B), g.A.store_aligned(A), g.P.store_aligned(P), g.I1.store_aligned(I1);
+      for (std::size_t l = 0; l < simd_width; ++l) {
+        const real d_scalar = table.depth_of_area(area[l]);
+        if (std::isnan(d_scalar)) {
+          nan_kept += std::isnan(d_out[l]) && std::isnan(B[l]);
+          continue;
+        }
+        worst = std::max({worst, rel(d_out[l], d_scalar), rel(B[l], table.top_width(d_scalar)),
+                          rel(A[l], table.area(d_scalar)), rel(P[l], table.wetted_perimeter(d_scalar)),
+                          rel(I1[l], table.thrust(d_scalar))});
+      }
+    }
+    std::printf("section table by batches: largest relative difference from the scalar queries %.1e\n", worst);
+    CHECK(worst <= 1e-15);
+    CHECK(nan_kept == 1);
+  }
+}

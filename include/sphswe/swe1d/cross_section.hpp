@@ -138,6 +138,16 @@ class SectionTable {
   }
   real depth_of_area(real A) const noexcept;
 
+  /// The same queries a batch of particles at a time (the 1D state of a block of particles):
+  /// each lane's node interval is found as above, the arithmetic runs on the batch, the same
+  /// operations lane by lane (values within an ulp or two where the compiler fuses a multiply
+  /// and an add differently; tests/swe1d/test_cross_section).
+  real_batch depth_of_area(const real_batch& A) const noexcept;
+  struct Geometry {
+    real_batch B, A, P, I1;  ///< top width, area, wetted perimeter, thrust (first moment of area)
+  };
+  Geometry geometry(const real_batch& d) const noexcept;
+
   real max_depth() const noexcept { return d_max_; }
   std::size_t nodes() const noexcept { return last_ + 1; }
   /// The same table value for value (two stations of one shape, whatever their inverts).
@@ -148,6 +158,8 @@ class SectionTable {
   struct Interval {
     real d, A, B, dB, I1, P, dP;
   };
+  /// The interval holding area A > 0 (q = sqrt(A) / bin width: its bin).
+  std::size_t area_interval(real A, real q) const noexcept;
   // Interval holding d (the extrapolation interval past d_max); d becomes the offset in it.
   const Interval& cell(real& d) const noexcept {
     d = d > 0 ? d : (d == d ? real(0) : d);  // negative -> 0, NaN kept (lands in the last cell)
