@@ -349,6 +349,42 @@ void ReachModel::split_thin_particles() {
   water_count_ += thin.size();
 }
 
+namespace {
+
+/// max and min as std::max(a, b) and std::min(a, b) give them, for a scalar or lane by lane
+/// (NaN where they give NaN; the SIMD instructions treat NaN otherwise).
+template <class T>
+T std_max(const T& a, const T& b) noexcept {
+  return select(a < b, b, a);
+}
+template <class T>
+T std_min(const T& a, const T& b) noexcept {
+  return select(b < a, b, a);
+}
+
+/// A particle's state from its area, mass, bed and the section's geometry at its depth d
+/// (top width, area, wetted perimeter and thrust there): one particle or a batch of them.
+template <class T>
+struct SectionDerived {
+  T B, level, c, radius, P, h;
+};
+template <class T>
+SectionDerived<T> section_derived(const T& A, const T& m, const T& zb, const T& d, const T& top_width, const T& area,
+                                  const T& perimeter, const T& thrust, real g, real h_factor, real h_floor,
+                                  real h_limit) noexcept {
+  SectionDerived<T> s;
+  s.B = std_max(top_width, T(1e-12));
+  s.level = zb + d;
+  if constexpr (std::is_same_v<T, real>) s.c = std::sqrt(T(g) * A / s.B);
+  else s.c = xsimd::sqrt(T(g) * A / s.B);
+  s.radius = select(perimeter > T(0), area / perimeter, T(0));
+  s.P = T(g) * thrust;  // the pressure force over the section
+  s.h = std_min(std_max(T(h_factor) * m / A, T(h_floor)), T(h_limit));
+  return s;
+}
+
+}  // namespace
+
 void ReachModel::derive_particle_state() {
   // Per particle: section blend, bed, depth from area, width, level, celerity, h, thrust.
   const real g = config_.gravity;
@@ -362,25 +398,40 @@ void ReachModel::derive_particle_state() {
   real *level = store_.data(f_.level), *c = store_.data(f_.c), *radius = store_.data(f_.radius), *h = store_.data(f_.h);
   real* P = store_.data(f_.P);
   const bool by_summation = config_.depth_by_summation;
-  const auto one = [&](std::size_t i) {
-    const auto r = static_cast<std::size_t>(reach[i]);
+  const auto put = [&](auto i, const auto& d, const auto& zb, const auto& s) {
+    using T = std::decay_t<decltype(d)>;
+    const auto store = [&](real* p, const T& v) {
+      if constexpr (std::is_same_v<T, real>) p[i] = v;
+      else v.store_unaligned(p + i);
+    };
+    store(d_out, d);
+    store(B_out, s.B);
+    store(zb_out, zb);
+    store(level, s.level);
+    store(c, s.c);
+    store(radius, s.radius);
+    store(P, s.P);
+    if (!by_summation) store(h, s.h);
+  };
+  const auto lane_blend = [&](std::size_t i, std::size_t r) {
     const StationSeries& sections = reaches_[r].reach->sections();
     const real s = sg[i] - offset_[r];
     const SectionBlend blend = sections.blend_at(s);
-    const real d = sections.depth_of_area(blend, A[i]);
-    const real B = std::max(sections.top_width(blend, d), real(1e-12));
-    const real zb = bed_at(r, blend, s);
     s_out[i] = s;
     blend_k[i] = static_cast<real>(blend.k);
     blend_t[i] = blend.t;
-    d_out[i] = d;
-    B_out[i] = B;
-    zb_out[i] = zb;
-    level[i] = zb + d;
-    c[i] = std::sqrt(g * A[i] / B);
-    radius[i] = sections.hydraulic_radius(blend, d);
-    P[i] = g * sections.thrust(blend, d);  // the pressure force over the section
-    if (!by_summation) h[i] = std::min(std::max(config_.h_factor * m[i] / A[i], h_floor_[r]), h_limit);
+    return blend;
+  };
+  const auto one = [&](std::size_t i) {
+    const auto r = static_cast<std::size_t>(reach[i]);
+    const StationSeries& sections = reaches_[r].reach->sections();
+    const SectionBlend blend = lane_blend(i, r);
+    const real d = sections.depth_of_area(blend, A[i]);
+    const real zb = bed_at(r, blend, s_out[i]);
+    put(i, d, zb,
+        section_derived(A[i], m[i], zb, d, sections.top_width(blend, d), sections.area(blend, d),
+                        sections.wetted_perimeter(blend, d), sections.thrust(blend, d), g, config_.h_factor,
+                        h_floor_[r], h_limit));
   };
   // A block of particles of one reach whose geometry is one table's (a prismatic stretch, the
   // common case) takes its depth and section geometry a batch at a time: the square roots and
@@ -400,38 +451,25 @@ void ReachModel::derive_particle_state() {
       std::uint32_t k = 0;
       for (std::size_t l = 0; l < simd_width && batch; ++l) {
         const std::size_t i = i0 + l;
-        const real s = sg[i] - offset_[r];
-        const SectionBlend blend = sections.blend_at(s);
+        batch = static_cast<std::size_t>(reach[i]) == r;
+        if (!batch) break;
+        const SectionBlend blend = lane_blend(i, r);
         if (l == 0) k = blend.k;
-        batch = static_cast<std::size_t>(reach[i]) == r && sections.one_table(blend) && blend.k == k;
-        s_out[i] = s;
-        blend_k[i] = static_cast<real>(blend.k);
-        blend_t[i] = blend.t;
-        zb_lanes[l] = bed_at(r, blend, s);
+        batch = sections.one_table(blend) && blend.k == k;
+        zb_lanes[l] = bed_at(r, blend, s_out[i]);
       }
       if (!batch) {
         for (std::size_t i = i0; i < i0 + simd_width; ++i) one(i);
         continue;
       }
       using T = real_batch;
-      // std::max and std::min lane by lane, NaN where they give NaN (the SIMD instructions differ).
-      const auto max = [](const T& a, const T& b) { return select(a < b, b, a); };
-      const auto min = [](const T& a, const T& b) { return select(b < a, b, a); };
       const SectionTable& table = sections.table(k);
-      const T area = T::load_unaligned(A + i0);
+      const T area = T::load_unaligned(A + i0), zb = T::load_aligned(zb_lanes);
       const T d = table.depth_of_area(area);
       const SectionTable::Geometry geometry = table.geometry(d);
-      const T B = max(geometry.B, T(1e-12));
-      const T zb = T::load_aligned(zb_lanes);
-      d.store_unaligned(d_out + i0);
-      B.store_unaligned(B_out + i0);
-      zb.store_unaligned(zb_out + i0);
-      (zb + d).store_unaligned(level + i0);
-      xsimd::sqrt(T(g) * area / B).store_unaligned(c + i0);
-      select(geometry.P > T(0), geometry.A / geometry.P, T(0)).store_unaligned(radius + i0);
-      (T(g) * geometry.I1).store_unaligned(P + i0);
-      if (!by_summation)
-        min(max(T(config_.h_factor) * T::load_unaligned(m + i0) / area, T(h_floor_[r])), T(h_limit)).store_unaligned(h + i0);
+      put(i0, d, zb,
+          section_derived(area, T::load_unaligned(m + i0), zb, d, geometry.B, geometry.A, geometry.P, geometry.I1, g,
+                          config_.h_factor, h_floor_[r], h_limit));
     }
   });
 }
