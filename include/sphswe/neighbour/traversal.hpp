@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
-#include <vector>
 #include <span>
+#include <vector>
 
 #include "sphswe/neighbour/cell_grid.hpp"
 #include "sphswe/simd/batch.hpp"
@@ -103,16 +103,15 @@ inline void parallel_for_particles(const CellGrid& grid, ParticleBody&& particle
       grain);
 }
 
-
 // ---- 1D: vectorised over particles ----------------------------------------------------------
 // In 1D the sorted order is the order along the axis, so the j-th neighbour of particle i sits
 // at about i + k for the same few offsets k whichever i it is. A reach's pair passes therefore
 // take batch_width consecutive particles i as the lanes and pair lane i with j = i + k, one
-// offset at a time: about one batch a particle (as a per-particle walk trimmed to the reach was), but the
-// accumulators are the particles' own lanes, so no horizontal sums, and what follows the pair
-// loop (the renormalisation, switches and rates) runs a batch of particles at once too. With
-// about five neighbours a 1D particle spent most of its time there (the moments pass: about
-// 85 % of its samples outside the pair loop).
+// offset at a time: about one batch a particle, as a per-particle walk trimmed to the pairs'
+// reach took, but the accumulators are the particles' own lanes, so no horizontal sums, and
+// what follows the pair loop (the renormalisation, switches and rates) runs a batch of
+// particles at once too. With about five neighbours a 1D particle spent most of its time there
+// (the moments pass: about 85 % of its samples outside the pair loop).
 
 /// Per binned particle, the bounds [begin, end) of its cell's candidate ranges (in 1D one
 /// interval of sorted order); `binned` is the number of binned particles.
