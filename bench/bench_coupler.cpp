@@ -33,6 +33,19 @@ using namespace sphswe;
 
 namespace {
 
+/// One quiet run to the case's end into `out`.
+sim::RunSummary run_once(sim::Simulation& simulation, const std::filesystem::path& out) {
+  sim::RunOptions options;
+  options.out_dir = out;
+  options.quiet = true;
+  return simulation.run(options);
+}
+
+sim::RunSummary run_once(const io::CaseFile& loaded, const std::filesystem::path& out) {
+  sim::Simulation simulation(loaded);
+  return run_once(simulation, out);
+}
+
 void BM_case(benchmark::State& state, const std::string& file) {
   const auto path = std::filesystem::path(SPHSWE_SOURCE_DIR) / "cases" / "coupled_uniform" / file;
   const io::CaseFile loaded =
@@ -42,10 +55,7 @@ void BM_case(benchmark::State& state, const std::string& file) {
   double particle_steps = 0, coupler = 0, total = 0;
   for (auto _ : state) {
     sim::Simulation simulation(loaded);
-    sim::RunOptions options;
-    options.out_dir = out;
-    options.quiet = true;
-    const sim::RunSummary summary = simulation.run(options);
+    const sim::RunSummary summary = run_once(simulation, out);
     particle_steps += static_cast<double>(summary.steps) * static_cast<double>(summary.particles_1d + summary.particles_2d);
     for (const auto& [name, seconds] : simulation.stage_seconds()) {
       total += seconds;
@@ -58,13 +68,6 @@ void BM_case(benchmark::State& state, const std::string& file) {
   state.SetLabel(simd_arch_name());
 }
 
-sim::RunSummary run_once(const io::CaseFile& loaded, const std::filesystem::path& out) {
-  sim::Simulation simulation(loaded);
-  sim::RunOptions options;
-  options.out_dir = out;
-  options.quiet = true;
-  return simulation.run(options);
-}
 
 void BM_cost_ratio(benchmark::State& state) {
   const auto folder = std::filesystem::path(SPHSWE_SOURCE_DIR) / "cases" / "coupled_uniform";

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <type_traits>
 
 #include "sphswe/core/error.hpp"
 
@@ -13,9 +14,13 @@ namespace {
 
 // Offset u into a piece (or table cell) where the area has grown by dA: u (B + dB u / 2) = dA,
 // solved in the form that stays accurate when dB ~ 0 and finite when B = 0 (V-shaped invert).
-real quadratic_offset(real B, real dB, real dA) noexcept {
-  const real den = B + std::sqrt(std::max(B * B + 2 * dB * dA, real(0)));
-  return den > 0 ? 2 * dA / den : real(0);
+// For one area or a batch of them (SectionTable::depth_of_area's two forms).
+template <class T>
+T quadratic_offset(const T& B, const T& dB, const T& dA) noexcept {
+  T den;
+  if constexpr (std::is_same_v<T, real>) den = B + std::sqrt(std::max(B * B + T(2) * dB * dA, T(0)));
+  else den = B + xsimd::sqrt(xsimd::max(B * B + T(2) * dB * dA, T(0)));
+  return select(den > T(0), T(2) * dA / den, T(0));
 }
 
 // The exact surveyed geometry at depth d above the invert (z relative to the invert), with the
@@ -264,10 +269,7 @@ real_batch SectionTable::depth_of_area(const real_batch& A) const noexcept {
     const Interval& c = a[l] > 0 ? cells_[area_interval(a[l], q[l])] : cells_[0];
     d0[l] = c.d, A0[l] = c.A, B0[l] = c.B, dB0[l] = c.dB;
   }
-  // quadratic_offset, a batch at a time.
-  const T B = T::load_aligned(B0), dB = T::load_aligned(dB0), dA = A - T::load_aligned(A0);
-  const T den = B + xsimd::sqrt(xsimd::max(B * B + T(2) * dB * dA, T(0)));
-  const T d = T::load_aligned(d0) + select(den > T(0), T(2) * dA / den, T(0));
+  const T d = T::load_aligned(d0) + quadratic_offset(T::load_aligned(B0), T::load_aligned(dB0), A - T::load_aligned(A0));
   return select(A > T(0), d, select(A == A, T(0), A));  // no area: dry; NaN stays NaN
 }
 
@@ -281,12 +283,8 @@ SectionTable::Geometry SectionTable::geometry(const real_batch& depth) const noe
     A0[l] = c.A, B0[l] = c.B, dB0[l] = c.dB, I0[l] = c.I1, P0[l] = c.P, dP0[l] = c.dP;
   }
   const T u = T::load_aligned(u0), A = T::load_aligned(A0), B = T::load_aligned(B0), dB = T::load_aligned(dB0);
-  Geometry g;
-  g.B = B + dB * u;
-  g.A = A + u * (B + T(0.5) * dB * u);
-  g.P = T::load_aligned(P0) + T::load_aligned(dP0) * u;
-  g.I1 = T::load_aligned(I0) + u * (A + u * (T(0.5) * B + dB * u * (T(1) / T(6))));
-  return g;
+  return {width_at(B, dB, u), area_at(A, B, dB, u), perimeter_at(T::load_aligned(P0), T::load_aligned(dP0), u),
+          thrust_at(T::load_aligned(I0), A, B, dB, u)};
 }
 
 StationSeries::StationSeries(const std::vector<Station>& stations, real d_max, std::size_t nodes) {

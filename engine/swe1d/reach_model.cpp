@@ -663,8 +663,9 @@ void ReachModel::update_neighbours(real lookahead) {
   real wanted = 0;
   for (std::size_t i = 0; i < n; ++i)
     wanted = std::max(wanted, std::max(config_.h_factor * m[i] / A[i], h_floor_[reach_of(i)]));
-  search_.update(store_, f_.sg, f_.sg, f_.h, lookahead, wanted);
-  scratch_->binned = candidate_bounds_1d(search_.grid(), scratch_->candidates_begin, scratch_->candidates_end);
+  // The candidate bounds follow the grid, which changes only when the search re-sorts.
+  if (search_.update(store_, f_.sg, f_.sg, f_.h, lookahead, wanted))
+    scratch_->binned = candidate_bounds_1d(search_.grid(), scratch_->candidates_begin, scratch_->candidates_end);
 }
 
 void ReachModel::pass_kernel_moments() {

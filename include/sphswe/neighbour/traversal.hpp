@@ -33,16 +33,18 @@ inline T load_at(const real* p, std::size_t j) noexcept {
   else return T::load_unaligned(p + j);
 }
 
+/// The batch 0, 1, 2, ... (each lane's index).
+inline real_batch lane_indices() noexcept {
+  alignas(64) static constexpr real lane_index[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+  static_assert(real_batch::size <= 16);
+  return real_batch::load_aligned(lane_index);
+}
+
 /// Lane mask "j0 + lane < end" for a batch of candidates starting at j0.
 template <class T>
 inline auto lanes_before(std::size_t j0, std::size_t end) noexcept {
-  if constexpr (std::is_same_v<T, real>) {
-    return j0 < end;
-  } else {
-    alignas(64) static constexpr real lane_index[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-    static_assert(T::size <= 16);
-    return T::load_aligned(lane_index) < T(static_cast<real>(end - j0));
-  }
+  if constexpr (std::is_same_v<T, real>) return j0 < end;
+  else return lane_indices() < T(static_cast<real>(end - j0));
 }
 
 /// Calls pair(j0, mask) for every candidate batch (T = real_batch) or candidate (T = real)
@@ -135,9 +137,7 @@ inline std::size_t candidate_bounds_1d(const CellGrid& grid, std::vector<std::ui
 
 /// Lane mask "lo <= j0 + lane < hi" (j0 may be negative).
 inline real_batch_bool lanes_in(std::ptrdiff_t j0, std::ptrdiff_t lo, std::ptrdiff_t hi) noexcept {
-  alignas(64) static constexpr real lane_index[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-  static_assert(real_batch::size <= 16);
-  const real_batch j = real_batch::load_aligned(lane_index) + real_batch(static_cast<real>(j0));
+  const real_batch j = lane_indices() + real_batch(static_cast<real>(j0));
   return j >= real_batch(static_cast<real>(lo)) && j < real_batch(static_cast<real>(hi));
 }
 

@@ -117,24 +117,24 @@ class SectionTable {
 
   real area(real d) const noexcept {
     const Interval& c = cell(d);
-    return c.A + d * (c.B + real(0.5) * c.dB * d);
+    return area_at(c.A, c.B, c.dB, d);
   }
   real top_width(real d) const noexcept {
     const Interval& c = cell(d);
-    return c.B + c.dB * d;
+    return width_at(c.B, c.dB, d);
   }
   real wetted_perimeter(real d) const noexcept {
     const Interval& c = cell(d);
-    return c.P + c.dP * d;
+    return perimeter_at(c.P, c.dP, d);
   }
   real hydraulic_radius(real d) const noexcept {
     const Interval& c = cell(d);
-    const real A = c.A + d * (c.B + real(0.5) * c.dB * d), P = c.P + c.dP * d;
+    const real A = area_at(c.A, c.B, c.dB, d), P = perimeter_at(c.P, c.dP, d);
     return P > 0 ? A / P : real(0);
   }
   real thrust(real d) const noexcept {
     const Interval& c = cell(d);
-    return c.I1 + d * (c.A + d * (real(0.5) * c.B + c.dB * d * (real(1) / 6)));
+    return thrust_at(c.I1, c.A, c.B, c.dB, d);
   }
   real depth_of_area(real A) const noexcept;
 
@@ -158,6 +158,24 @@ class SectionTable {
   struct Interval {
     real d, A, B, dB, I1, P, dP;
   };
+  /// An interval's geometry at offset u into it, from its left node's values: for one depth
+  /// or a batch of them (each lane its own interval's values), the same formulas.
+  template <class T>
+  static T area_at(const T& A, const T& B, const T& dB, const T& u) noexcept {
+    return A + u * (B + T(0.5) * dB * u);
+  }
+  template <class T>
+  static T width_at(const T& B, const T& dB, const T& u) noexcept {
+    return B + dB * u;
+  }
+  template <class T>
+  static T perimeter_at(const T& P, const T& dP, const T& u) noexcept {
+    return P + dP * u;
+  }
+  template <class T>
+  static T thrust_at(const T& I1, const T& A, const T& B, const T& dB, const T& u) noexcept {
+    return I1 + u * (A + u * (T(0.5) * B + dB * u * (T(1) / T(6))));
+  }
   /// The interval holding area A > 0 (q = sqrt(A) / bin width: its bin).
   std::size_t area_interval(real A, real q) const noexcept;
   // Interval holding d (the extrapolation interval past d_max); d becomes the offset in it.
