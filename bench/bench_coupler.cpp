@@ -59,7 +59,7 @@ void BM_case(benchmark::State& state, const std::string& file) {
     particle_steps += static_cast<double>(summary.steps) * static_cast<double>(summary.particles_1d + summary.particles_2d);
     for (const auto& [name, seconds] : simulation.stage_seconds()) {
       total += seconds;
-      if (name == "couple") coupler += seconds;
+      if (name.rfind("couple", 0) == 0) coupler += seconds;  // couple_mid, couple_end
     }
   }
   std::filesystem::remove_all(out);

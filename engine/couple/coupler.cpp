@@ -54,18 +54,22 @@ void Coupler::exchange() {
   });
 }
 
-StageSpec Coupler::stage() {
-  std::vector<std::string> reads, writes;
+StageSpec Coupler::stage(const std::string& name, const sim::StepContext& context, real fraction) {
+  std::vector<sim::Model*> models;
   for (const Link& link : links_)
-    for (const sim::Model* m : {link.setup.model_a, link.setup.model_b}) {
-      for (const char* field : {".state", ".derived", ".order"}) reads.push_back(m->key() + field);
-      writes.push_back(m->key() + ".ports");
-    }
-  std::sort(reads.begin(), reads.end());
-  reads.erase(std::unique(reads.begin(), reads.end()), reads.end());
-  std::sort(writes.begin(), writes.end());
-  writes.erase(std::unique(writes.begin(), writes.end()), writes.end());
-  return {"couple", std::move(reads), std::move(writes), [this] { exchange(); }};
+    for (sim::Model* m : {link.setup.model_a, link.setup.model_b})
+      if (std::find(models.begin(), models.end(), m) == models.end()) models.push_back(m);
+  // It writes the interface buffers' state (and their derived state): a model's rates follow it.
+  std::vector<std::string> reads{"step"}, writes;
+  for (const sim::Model* m : models) {
+    for (const char* field : {".state", ".derived", ".order"}) reads.push_back(m->key() + field);
+    for (const char* field : {".state", ".derived", ".ports"}) writes.push_back(m->key() + field);
+  }
+  const sim::StepContext* step = &context;
+  return {name, std::move(reads), std::move(writes), [this, models, step, fraction] {
+            exchange();
+            for (sim::Model* m : models) m->refresh_interface_buffers(step->time + fraction * step->dt);
+          }};
 }
 
 }  // namespace sphswe::couple

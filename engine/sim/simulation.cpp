@@ -666,14 +666,15 @@ void Simulation::build_coupler(const io::Params& root, swe1d::ReachModel* reache
 }
 
 void Simulation::build_graph() {
-  // One step: neighbours -> predict -> rates_mid -> correct -> rates_end [-> couple].
-  // Stages of different models share no fields, so the graph lets them run side by side. The
-  // coupler (couple/coupler.hpp) follows both models' end rates and fills the ports the next
-  // step's neighbour updates read; a case without interfaces has no coupler node.
-  for (StepPhase phase : {StepPhase::neighbours, StepPhase::predict, StepPhase::rates_mid, StepPhase::correct,
-                          StepPhase::rates_end})
+  // One step: neighbours -> predict -> derive_mid [-> couple_mid] -> rates_mid -> correct ->
+  // derive_end [-> couple_end] -> rates_end. Stages of different models share no fields, so the
+  // graph lets them run side by side; the coupler (couple/coupler.hpp) joins them between
+  // derive and rates, and a case without interfaces has no coupler node.
+  for (StepPhase phase : sim::step_phases) {
+    if (coupler_ && phase == StepPhase::rates_mid) graph_.add_stage(coupler_->stage("couple_mid", context_, 0.5));
+    if (coupler_ && phase == StepPhase::rates_end) graph_.add_stage(coupler_->stage("couple_end", context_, 1.0));
     for (auto& m : models_) graph_.add_stage(m->stage(phase, context_));
-  if (coupler_) graph_.add_stage(coupler_->stage());
+  }
   graph_.build();
   graph_built_ = true;
 }

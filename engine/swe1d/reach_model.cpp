@@ -385,7 +385,7 @@ SectionDerived<T> section_derived(const T& A, const T& m, const T& zb, const T& 
 
 }  // namespace
 
-void ReachModel::derive_particle_state() {
+void ReachModel::derive_particle_state(std::span<const std::size_t> only) {
   // Per particle: section blend, bed, depth from area, width, level, celerity, h, thrust.
   const real g = config_.gravity;
   const real h_limit = std::min(h_cap_, search_.h_limit());
@@ -433,6 +433,10 @@ void ReachModel::derive_particle_state() {
                         sections.wetted_perimeter(blend, d), sections.thrust(blend, d), g, config_.h_factor,
                         h_floor_[r], h_limit));
   };
+  if (!only.empty()) {
+    for (std::size_t i : only) one(i);
+    return;
+  }
   // A block of particles of one reach whose geometry is one table's (a prismatic stretch, the
   // common case) takes its depth and section geometry a batch at a time: the square roots and
   // divisions were most of this pass. Lane for lane the same operations as `one` (round-off).
@@ -910,14 +914,22 @@ void ReachModel::summation_area() {
   });
 }
 
-void ReachModel::compute_rates() {
+void ReachModel::derive_for_rates() {
   if (config_.depth_by_summation) {
     summation_area();
     apply_boundary_states();  // buffer particles keep the boundary's area
   }
   derive_particle_state();
+}
+
+void ReachModel::pair_rates() {
   pass_kernel_moments();
   pass_rates();
+}
+
+void ReachModel::compute_rates() {
+  derive_for_rates();
+  pair_rates();
 }
 
 void ReachModel::initialise() {
@@ -1010,7 +1022,8 @@ StageSpec ReachModel::stage(sim::StepPhase phase, const sim::StepContext& contex
     update_neighbours(1.5 * umax * step.dt);
   };
   bodies.predict = [this](const sim::StepContext& step) { predict(step.dt); };
-  bodies.rates = [this](const sim::StepContext&) { compute_rates(); };
+  bodies.derive = [this](const sim::StepContext&) { derive_for_rates(); };
+  bodies.rates = [this](const sim::StepContext&) { pair_rates(); };
   bodies.correct = [this](const sim::StepContext& step) { correct(step.dt); };
   return sim::model_stage(key(), phase, context, bodies);
 }
@@ -1283,6 +1296,30 @@ void ReachModel::apply_boundary_states() {
     const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
     if (end.area > 0) set_buffer_state(end, i);
   }
+}
+
+void ReachModel::refresh_interface_buffers(real time) {
+  bool any = false;
+  for (OpenEnd& end : open_ends_)
+    if (end.condition->is_interface()) {
+      set_boundary_state(end, time, 0);
+      any = true;
+    }
+  if (!any) return;
+  const std::size_t n = store_.size();
+  const real* role = store_.data(f_.role);
+  std::vector<std::size_t>& refreshed = refreshed_buffers_;
+  refreshed.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (role[i] == 0 || store_.is_marked(i)) continue;
+    const int e = open_end_of(i);
+    if (e < 0) continue;
+    const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
+    if (!end.condition->is_interface() || !(end.area > 0)) continue;
+    set_buffer_state(end, i);
+    refreshed.push_back(i);
+  }
+  derive_particle_state(refreshed);
 }
 
 void ReachModel::update_open_boundaries(real time) {

@@ -876,28 +876,32 @@ void RegionModel::update_neighbours(real lookahead) {
   if (sorted && has_mirror_) remap_ghost_parents();
 }
 
-void RegionModel::derive_particle_state() {
+void RegionModel::derive_particle_state(std::span<const std::size_t> only) {
   const real g = config_.gravity;
   const real h_limit = std::min(h_cap_, search_.h_limit());
-  const std::size_t n = store_.size();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
-    real *x = store_.data(f_.x), *y = store_.data(f_.y), *d = store_.data(f_.d), *m = store_.data(f_.m);
-    real *zb = store_.data(f_.zb), *level = store_.data(f_.level), *c = store_.data(f_.c), *P = store_.data(f_.P);
-    real *V = store_.data(f_.V), *h = store_.data(f_.h);
-    const real* kind = store_.data(f_.kind);
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (kind[i] == wall_kind || kind[i] == mirror_kind) continue;  // fluid and buffer
-      const std::size_t r = region_of(i);
-      const Bed2D& bed = *regions_[r].bed;
-      zb[i] = bed.is_flat() ? bed.elevation(0, 0) : bed.elevation(x[i], y[i]);
-      level[i] = zb[i] + d[i];
-      c[i] = std::sqrt(g * d[i]);
-      P[i] = 0.5 * g * d[i] * d[i];
-      V[i] = m[i] / d[i];
-      if (!config_.depth_by_summation)
-        h[i] = std::min(std::max(config_.h_factor * std::sqrt(V[i]), h_floor_[r]), h_limit);
-    }
-  });
+  real *x = store_.data(f_.x), *y = store_.data(f_.y), *d = store_.data(f_.d), *m = store_.data(f_.m);
+  real *zb = store_.data(f_.zb), *level = store_.data(f_.level), *c = store_.data(f_.c), *P = store_.data(f_.P);
+  real *V = store_.data(f_.V), *h = store_.data(f_.h);
+  const real* kind = store_.data(f_.kind);
+  const auto one = [&](std::size_t i) {
+    if (kind[i] == wall_kind || kind[i] == mirror_kind) return;  // fluid and buffer
+    const std::size_t r = region_of(i);
+    const Bed2D& bed = *regions_[r].bed;
+    zb[i] = bed.is_flat() ? bed.elevation(0, 0) : bed.elevation(x[i], y[i]);
+    level[i] = zb[i] + d[i];
+    c[i] = std::sqrt(g * d[i]);
+    P[i] = 0.5 * g * d[i] * d[i];
+    V[i] = m[i] / d[i];
+    if (!config_.depth_by_summation) h[i] = std::min(std::max(config_.h_factor * std::sqrt(V[i]), h_floor_[r]), h_limit);
+  };
+  if (!only.empty()) {
+    for (std::size_t i : only) one(i);
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, store_.size(), 1024),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      for (std::size_t i = range.begin(); i != range.end(); ++i) one(i);
+                    });
 }
 
 namespace {
@@ -1379,6 +1383,10 @@ void RegionModel::compute_pair_passes() {
 
 void RegionModel::compute_rates() {
   derive_particle_state();
+  pair_rates();
+}
+
+void RegionModel::pair_rates() {
   if (config_.simd) pass_wall_state<real_batch>();
   else pass_wall_state<real>();
   if (has_mirror_) refresh_mirror_ghosts(false);
@@ -1548,7 +1556,8 @@ StageSpec RegionModel::stage(sim::StepPhase phase, const sim::StepContext& conte
     update_neighbours(1.5 * umax * step.dt);
   };
   bodies.predict = [this](const sim::StepContext& step) { predict(step.dt); };
-  bodies.rates = [this](const sim::StepContext&) { compute_rates(); };
+  bodies.derive = [this](const sim::StepContext&) { derive_particle_state(); };
+  bodies.rates = [this](const sim::StepContext&) { pair_rates(); };
   bodies.correct = [this](const sim::StepContext& step) { correct(step.dt); };
   return sim::model_stage(key(), phase, context, bodies);
 }
@@ -1674,18 +1683,27 @@ couple::Port* RegionModel::interface_port(const std::string& name) {
 std::vector<couple::PortState> RegionModel::sample_inside(const std::string& name, std::span<const real> inside) const {
   const OpenSegment* seg = find_interface(name);
   if (!seg) throw std::logic_error("2D model: no interface named '" + name + "'");
+  // Across the edge at the column middles: depth and discharge integrated over the width;
+  // the buffers count (they hold the other model's water in the overlap). A column's stations
+  // are sampled together (sample_fluid_points).
+  const std::size_t stations = inside.size();
+  std::vector<FluidSample> samples(seg->columns * stations);
+  std::vector<real> px(stations), py(stations);
+  for (std::size_t c = 0; c < seg->columns; ++c) {
+    const real a = (static_cast<real>(c) + 0.5) * seg->column_width;
+    for (std::size_t k = 0; k < stations; ++k) {
+      px[k] = seg->start[0] + a * seg->tangent[0] - inside[k] * seg->outward[0];
+      py[k] = seg->start[1] + a * seg->tangent[1] - inside[k] * seg->outward[1];
+    }
+    sample_fluid_points(seg->region, px, py, true, std::span<FluidSample>(samples).subspan(c * stations, stations));
+  }
   std::vector<couple::PortState> out;
-  out.reserve(inside.size());
-  for (real distance : inside) {
-    // Across the edge at the column middles: depth and discharge integrated over the width;
-    // the buffers count (they hold the other model's water in the overlap).
+  out.reserve(stations);
+  for (std::size_t k = 0; k < stations; ++k) {
     couple::PortState p;
     real q = 0, wet_width = 0, level = 0;
     for (std::size_t c = 0; c < seg->columns; ++c) {
-      const real a = (static_cast<real>(c) + 0.5) * seg->column_width;
-      const real px = seg->start[0] + a * seg->tangent[0] - distance * seg->outward[0];
-      const real py = seg->start[1] + a * seg->tangent[1] - distance * seg->outward[1];
-      const FluidSample f = sample_fluid(seg->region, px, py, true);
+      const FluidSample& f = samples[c * stations + k];
       if (f.weight < 0.3) continue;  // dry, as sample()
       p.area += f.d * seg->column_width;
       q += f.d * (f.u * seg->outward[0] + f.v * seg->outward[1]) * seg->column_width;
@@ -1768,6 +1786,82 @@ RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real 
     out.v /= out.weight;
   }
   return out;
+}
+
+void RegionModel::sample_fluid_points(std::size_t r, std::span<const real> px, std::span<const real> py, bool with_buffer,
+                                      std::span<FluidSample> out) const {
+  // sample_fluid at up to a batch of points at once, the points as the lanes: the coupler's
+  // stations and a segment's interior samples lie a spacing or so apart, so one point's
+  // candidates are most of its neighbours' too. Each candidate is loaded once and weighed for
+  // every point; the per-point sums take the same terms in the same order as sample_fluid's
+  // (the extra candidates add exact zeros: beyond its support the kernel is exactly zero).
+  using T = real_batch;
+  for (FluidSample& f : out) f = {};
+  if (store_.size() == 0) return;
+  const CellGrid& grid = search_.grid();
+  const real h_limit = search_.h_limit();
+  const real reach = Kernel::support * h_limit + std::max(grid.cell_size() / 2 - h_limit, real(0));
+  const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
+  const real *d = store_.data(f_.d), *level = store_.data(f_.level), *u = store_.data(f_.u), *v = store_.data(f_.v);
+  const real *kind = store_.data(f_.kind), *region = store_.data(f_.region);
+  const real also_water = with_buffer ? buffer_kind : fluid_kind;
+  for (std::size_t first = 0; first < px.size(); first += simd_width) {
+    const std::size_t lanes = std::min(simd_width, px.size() - first);
+    alignas(64) real lx[simd_width], ly[simd_width];
+    real x_lo = px[first], x_hi = px[first], y_lo = py[first], y_hi = py[first];
+    for (std::size_t l = 0; l < simd_width; ++l) {
+      const std::size_t k = first + std::min(l, lanes - 1);  // spare lanes repeat the last point
+      lx[l] = px[k];
+      ly[l] = py[k];
+      x_lo = std::min(x_lo, px[k]);
+      x_hi = std::max(x_hi, px[k]);
+      y_lo = std::min(y_lo, py[k]);
+      y_hi = std::max(y_hi, py[k]);
+    }
+    const T px_b = T::load_aligned(lx), py_b = T::load_aligned(ly);
+    T weight(0), sd(0), slevel(0), su(0), sv(0), h_max(0);
+    std::int64_t cx_lo, cy_lo, cx_hi, cy_hi;
+    grid.cell_coordinates(x_lo - reach, y_lo - reach, cx_lo, cy_lo);
+    grid.cell_coordinates(x_hi + reach, y_hi + reach, cx_hi, cy_hi);
+    for (std::int64_t cy = cy_lo; cy <= cy_hi; ++cy)
+      for (std::int64_t cx = cx_lo; cx <= cx_hi; ++cx) {
+        const std::uint64_t key = grid.key_of_cell(cx, cy);
+        if (key == ~std::uint64_t{0}) continue;
+        const std::size_t cell = grid.find_cell(key);
+        if (cell >= grid.cell_count()) continue;
+        const IndexRange range = grid.cell(cell);
+        for (ParticleIndex j = range.begin; j < range.end; ++j) {
+          if ((kind[j] != fluid_kind && kind[j] != also_water) || region[j] != static_cast<real>(r)) continue;
+          const T rx = px_b - T(x[j]), ry = py_b - T(y[j]);
+          const T w = T(V[j]) * Kernel::value(xsimd::sqrt(rx * rx + ry * ry), T(1 / h[j]));
+          h_max = xsimd::select(w > T(0), xsimd::max(h_max, T(h[j])), h_max);
+          weight += w;
+          sd += w * T(d[j]);
+          slevel += w * T(level[j]);
+          su += w * T(u[j]);
+          sv += w * T(v[j]);
+        }
+      }
+    alignas(64) real lanes_w[simd_width], lanes_d[simd_width], lanes_level[simd_width], lanes_u[simd_width],
+        lanes_v[simd_width], lanes_h[simd_width];
+    weight.store_aligned(lanes_w);
+    sd.store_aligned(lanes_d);
+    slevel.store_aligned(lanes_level);
+    su.store_aligned(lanes_u);
+    sv.store_aligned(lanes_v);
+    h_max.store_aligned(lanes_h);
+    for (std::size_t l = 0; l < lanes; ++l) {
+      FluidSample& f = out[first + l];
+      f.weight = lanes_w[l];
+      f.h_max = lanes_h[l];
+      if (f.weight > 0) {
+        f.d = lanes_d[l] / f.weight;
+        f.level = lanes_level[l] / f.weight;
+        f.u = lanes_u[l] / f.weight;
+        f.v = lanes_v[l] / f.weight;
+      }
+    }
+  }
 }
 
 std::vector<real> RegionModel::sample(const sim::ProbePoint& point) const {
@@ -1876,13 +1970,18 @@ void RegionModel::set_segment_state(OpenSegment& seg, real time, real elapsed) c
   std::vector<real> tangential(seg.columns, 0);
   std::vector<std::uint8_t> wet(seg.columns, 0);
   real h_near = h_nominal;
+  // The water one smoothing length inside each column's middle (as in 1D: at the line the
+  // last particle to cross would feed the state straight back).
+  std::vector<real> px(seg.columns), py(seg.columns);
   for (std::size_t k = 0; k < seg.columns; ++k) {
-    // The water one smoothing length inside the column's middle (as in 1D: at the line the
-    // last particle to cross would feed the state straight back).
     const real a = (static_cast<real>(k) + 0.5) * seg.column_width;
-    const real px = seg.start[0] + a * seg.tangent[0] - h_nominal * seg.outward[0];
-    const real py = seg.start[1] + a * seg.tangent[1] - h_nominal * seg.outward[1];
-    const FluidSample f = sample_fluid(seg.region, px, py);
+    px[k] = seg.start[0] + a * seg.tangent[0] - h_nominal * seg.outward[0];
+    py[k] = seg.start[1] + a * seg.tangent[1] - h_nominal * seg.outward[1];
+  }
+  std::vector<FluidSample> samples(seg.columns);
+  sample_fluid_points(seg.region, px, py, false, samples);
+  for (std::size_t k = 0; k < seg.columns; ++k) {
+    const FluidSample& f = samples[k];
     wet[k] = f.weight > 0.3;
     if (!wet[k]) continue;
     h_near = std::max(h_near, f.h_max);
@@ -2050,8 +2149,6 @@ void RegionModel::update_open_boundaries(real time) {
     // An interface receives through conveyors fed by the volume the other model gave, spread
     // over the columns by their flow area (one velocity across the edge, as the reach has).
     const real port_inward_speed = seg.interface_inward_speed();
-    // A giving interface column's own departure from the line's mean velocity (set_segment_state).
-    const real line_velocity = seg.port.line_velocity();
     const bool receiving = port_inward_speed > 0;
     const bool conveyor = seg.condition->imposes_inflow() || receiving;
     seg.port.lump = std::max(seg.port.lump, given_now[k]);
@@ -2122,7 +2219,7 @@ void RegionModel::update_open_boundaries(real time) {
       y = store_.data(f_.y);
       m = store_.data(f_.m);
       real *depth = store_.data(f_.d), *u = store_.data(f_.u), *v = store_.data(f_.v);
-      const real un = seg.normal_velocity[c], ut = seg.tangential_velocity[c], deviation = un - line_velocity;
+      const real un = seg.normal_velocity[c], ut = seg.tangential_velocity[c];
       for (std::size_t j = 0; j < plan.positions.size(); ++j) {
         const bool fresh = j >= plan.kept;
         const std::size_t i = fresh ? first + (j - plan.kept) : lane[passed + j].second;
@@ -2139,27 +2236,61 @@ void RegionModel::update_open_boundaries(real time) {
           x[i] = seg.start[0] + a * seg.tangent[0] + plan.positions[j] * seg.outward[0];
           y[i] = seg.start[1] + a * seg.tangent[1] + plan.positions[j] * seg.outward[1];
         }
+        if (seg.condition->is_interface()) {
+          if (receiving) store_.data(f_.m)[i] = volume;
+          set_interface_buffer_state(seg, c, i);
+          continue;
+        }
         depth[i] = d;
         u[i] = un * seg.outward[0] + ut * seg.tangent[0];
         v[i] = un * seg.outward[1] + ut * seg.tangent[1];
-        if (seg.condition->is_interface()) {
-          // Interface buffers carry the other model's state where they sit (the overlap).
-          const real b = (x[i] - seg.start[0]) * seg.outward[0] + (y[i] - seg.start[1]) * seg.outward[1];
-          const couple::PortState p = seg.port.at(b);
-          // The depth down to the bed where the particle sits, not at the line: on a sloping bed
-          // the line's bed gave the buffer a level step of slope x distance (3 mm over the
-          // buffer at S = 1e-3) that pushed the water into the region.
-          const couple::HandOverCorrection& c = seg.port.hand_over;
-          if (p.area > 0) depth[i] = std::max(p.level + c.level - setup.bed->elevation(x[i], y[i]), real(1e-3) * d);
-          u[i] = (p.outward_velocity + c.outward_velocity + deviation) * seg.outward[0] + ut * seg.tangent[0];
-          v[i] = (p.outward_velocity + c.outward_velocity + deviation) * seg.outward[1] + ut * seg.tangent[1];
-          if (receiving) store_.data(f_.m)[i] = volume;
-          store_.data(f_.V)[i] = store_.data(f_.m)[i] / depth[i];
-          store_.data(f_.h)[i] = std::min(config_.h_factor * std::sqrt(store_.data(f_.V)[i]), h_cap_);
-        }
       }
     }
   }
+}
+
+void RegionModel::set_interface_buffer_state(const OpenSegment& seg, std::size_t column, std::size_t i) {
+  // Interface buffers carry the other model's state where they sit (the overlap).
+  real *x = store_.data(f_.x), *y = store_.data(f_.y), *depth = store_.data(f_.d);
+  real *u = store_.data(f_.u), *v = store_.data(f_.v);
+  const real d = seg.depth[column], ut = seg.tangential_velocity[column];
+  const real deviation = seg.normal_velocity[column] - seg.port.line_velocity();
+  const real b = (x[i] - seg.start[0]) * seg.outward[0] + (y[i] - seg.start[1]) * seg.outward[1];
+  const couple::PortState p = seg.port.at(b);
+  // The depth down to the bed where the particle sits, not at the line: on a sloping bed
+  // the line's bed gave the buffer a level step of slope x distance (3 mm over the
+  // buffer at S = 1e-3) that pushed the water into the region.
+  const couple::HandOverCorrection& c = seg.port.hand_over;
+  depth[i] = p.area > 0 ? std::max(p.level + c.level - regions_[seg.region].bed->elevation(x[i], y[i]), real(1e-3) * d) : d;
+  u[i] = (p.outward_velocity + c.outward_velocity + deviation) * seg.outward[0] + ut * seg.tangent[0];
+  v[i] = (p.outward_velocity + c.outward_velocity + deviation) * seg.outward[1] + ut * seg.tangent[1];
+  store_.data(f_.V)[i] = store_.data(f_.m)[i] / depth[i];
+  store_.data(f_.h)[i] = std::min(config_.h_factor * std::sqrt(store_.data(f_.V)[i]), h_cap_);
+}
+
+void RegionModel::refresh_interface_buffers(real time) {
+  bool any = false;
+  for (OpenSegment& seg : segments_)
+    if (seg.condition->is_interface()) {
+      set_segment_state(seg, time, 0);
+      any = true;
+    }
+  if (!any) return;
+  const std::size_t n = store_.size();
+  const real *kind = store_.data(f_.kind), *x = store_.data(f_.x), *y = store_.data(f_.y);
+  std::vector<std::size_t>& refreshed = refreshed_buffers_;
+  refreshed.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (kind[i] != buffer_kind || store_.is_marked(i)) continue;
+    real along = 0, beyond = 0;
+    const int k = segment_at(region_of(i), {x[i], y[i]}, along, beyond);
+    if (k < 0) continue;
+    const OpenSegment& seg = segments_[static_cast<std::size_t>(k)];
+    if (!seg.condition->is_interface()) continue;
+    set_interface_buffer_state(seg, std::min(static_cast<std::size_t>(along / seg.column_width), seg.columns - 1), i);
+    refreshed.push_back(i);
+  }
+  derive_particle_state(refreshed);
 }
 
 sim::BoundaryTotals RegionModel::boundary_totals() const {

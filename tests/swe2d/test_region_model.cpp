@@ -638,3 +638,40 @@ TEST_CASE("turbulence closure: Elder's part is lambda u* d with u* from Manning"
   CHECK(fluid > 500);
   CHECK(worst <= 1e-12);
 }
+
+// The coupler's stations are sampled a batch of points at a time (sample_fluid_points); each
+// point must read what the one-point sample reads there. A dam break's water (two depths, a
+// few steps on, so the arrangement and the state vary), points along lines and scattered,
+// near the walls, in the water and outside the box (a partial or empty neighbourhood).
+TEST_CASE("sampling a batch of points gives each point's one-point sample") {
+  RegionModel model({equal_mass_two_depths(20, 10, 0.5, 10, 2.0, 1.0, true)}, Solver2DConfig{});
+  model.initialise();
+  for (int k = 0; k < 5; ++k) model.step(0.02);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<real> along(-3.0, 23.0), across(-3.0, 13.0);
+  std::vector<real> px, py;
+  for (int k = 0; k < 13; ++k) {  // a line of stations, as the coupler's, and scattered points
+    px.push_back(9.0 + 0.5 * k);
+    py.push_back(0.25);
+  }
+  for (int k = 0; k < 40; ++k) {
+    px.push_back(along(random));
+    py.push_back(across(random));
+  }
+  std::vector<RegionModel::FluidSample> batch(px.size());
+  model.sample_fluid_points(0, px, py, false, batch);
+  real worst = 0;
+  std::size_t empty = 0;
+  for (std::size_t k = 0; k < px.size(); ++k) {
+    const RegionModel::FluidSample one = model.sample_fluid(0, px[k], py[k]);
+    if (one.weight == 0) ++empty;
+    CHECK(batch[k].h_max == one.h_max);
+    for (auto [a, b] : {std::pair{batch[k].weight, one.weight}, {batch[k].d, one.d}, {batch[k].level, one.level},
+                        {batch[k].u, one.u}, {batch[k].v, one.v}})
+      worst = std::max(worst, std::abs(a - b) / std::max(std::abs(b), real(1e-3)));
+  }
+  MESSAGE("batch against one-point samples at " << px.size() << " points (" << empty
+          << " outside the water): largest relative difference " << worst);
+  CHECK(empty > 0);
+  CHECK(worst <= 1e-13);
+}

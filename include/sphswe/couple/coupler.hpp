@@ -13,8 +13,12 @@
 //     spread of velocity across the edge and takes the mean and the level only);
 //   * passes the volume each side gave (water that crossed its line) to the other side, whose
 //     buffer lets exactly that volume in. Exchange is counted once on each side and cancels.
-// It runs after both models' end-of-step rates and before the next neighbour update, and
-// touches only the ports: the models' stages of one phase still run side by side.
+// It runs twice a step, between both models' derive and rates phases (after predict and after
+// correct): each buffer then carries the other model's state of the same moment, not of the
+// step's start. Lagging by a step, as when the coupler ran once after the step, the buffers
+// sent back a wave that shrank with the step (cases/coupled_dambreak/README.md). It touches
+// only the ports and the interface buffers: the models' stages of one phase still run side by
+// side.
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,10 +43,11 @@ class Coupler {
   /// Throws std::logic_error if a named port does not exist (the driver checks the input).
   explicit Coupler(std::vector<InterfaceLink> links);
 
-  /// The stage body: stations and volumes for every interface.
+  /// Volumes and stations for every interface.
   void exchange();
-  /// The coupler's node: reads both models' state after the step, writes their ports.
-  StageSpec stage();
+  /// A coupler node, run `fraction` of the step in (1/2 after predict, 1 after correct): the
+  /// exchange, then every interface buffer takes its stations (Model::refresh_interface_buffers).
+  StageSpec stage(const std::string& name, const sim::StepContext& context, real fraction);
 
  private:
   struct Link {

@@ -4,12 +4,13 @@
 // A step is the explicit midpoint form of the modified Verlet scheme (Molteni & Colagrossi
 // 2009, as in the seed): with rates R(q) of the state q = (position, velocity, depth/area),
 //   predict:    q(n+1/2) = q(n) + dt/2 R(q(n))      (R(q(n)) kept from the previous step)
-//   rates_mid:  R(q(n+1/2))
+//   derive_mid, rates_mid:  R(q(n+1/2))
 //   correct:    q(n+1)   = q(n) + dt R(q(n+1/2))
-//   rates_end:  R(q(n+1))                           (feeds the next predict and the next dt)
-// Each model contributes one stage per phase; the driver inserts the coupler's stages after
-// predict and after correct, and the stage graph runs models side by side where their
-// declared fields do not conflict.
+//   derive_end, rates_end:  R(q(n+1))                (feeds the next predict and the next dt)
+// A rates evaluation is two phases: derive (the per-particle state the pair sums read: depth,
+// level, celerity, h) and rates (the pair passes). Each model contributes one stage per phase;
+// the driver puts the coupler's stages between derive and rates (couple/coupler.hpp), and the
+// stage graph runs models side by side where their declared fields do not conflict.
 #include <functional>
 #include <string>
 #include <vector>
@@ -22,7 +23,12 @@
 
 namespace sphswe::sim {
 
-enum class StepPhase { neighbours, predict, rates_mid, correct, rates_end };
+enum class StepPhase { neighbours, predict, derive_mid, rates_mid, correct, derive_end, rates_end };
+
+/// Every phase of a step, in order.
+inline constexpr StepPhase step_phases[] = {StepPhase::neighbours, StepPhase::predict,  StepPhase::derive_mid,
+                                           StepPhase::rates_mid,  StepPhase::correct,  StepPhase::derive_end,
+                                           StepPhase::rates_end};
 
 /// Written by the driver before each step; read by every stage of that step.
 struct StepContext {
@@ -97,6 +103,10 @@ class Model {
                                                        std::span<const real> /*inside*/) const {
     return {};
   }
+  /// Every interface buffer particle takes the other model's state from its port's present
+  /// stations, and its derived state with it; this side's own water (the hand-over) is sampled
+  /// at `time`. The coupler calls it between derive and rates (couple/coupler.hpp).
+  virtual void refresh_interface_buffers(real /*time*/) {}
 
   /// Probe sampling (normalised kernel sums at points): gauge and profile columns.
   virtual ProbeColumns probe_columns() const = 0;
@@ -106,7 +116,7 @@ class Model {
 
 /// What a particle model does in each phase of a step; each reads the driver's context.
 struct StepBodies {
-  std::function<void(const StepContext&)> neighbours, predict, rates, correct;  ///< rates: both rates phases
+  std::function<void(const StepContext&)> neighbours, predict, derive, rates, correct;  ///< derive, rates: both evaluations
 };
 
 /// The stage a particle model contributes for `phase`: named "<key>.<phase>", with the fields it

@@ -60,6 +60,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -117,6 +118,7 @@ class ReachModel final : public sim::Model {
   std::vector<real> sample(const sim::ProbePoint& point) const override;
   couple::Port* interface_port(const std::string& name) override;
   std::vector<couple::PortState> sample_inside(const std::string& name, std::span<const real> inside) const override;
+  void refresh_interface_buffers(real time) override;
 
   /// Index of a reach by name; throws InputError if unknown.
   std::size_t reach_index(const std::string& name) const;
@@ -126,6 +128,9 @@ class ReachModel final : public sim::Model {
   std::size_t split_count() const noexcept { return split_count_; }
   /// Runs neighbour update + rates now (tests and tools; the stages do this in a run).
   void compute_rates();
+  /// The two halves of compute_rates, the derive and rates phases of a step (sim/model.hpp).
+  void derive_for_rates();
+  void pair_rates();
   /// One whole step outside the stage graph (tests).
   void step(real dt);
 
@@ -139,7 +144,8 @@ class ReachModel final : public sim::Model {
   void place_particles(std::size_t r);
   void split_thin_particles();
   void update_neighbours(real lookahead);
-  void derive_particle_state();
+  /// Depth, level, celerity, h, ... from the area: every particle, or those in `only`.
+  void derive_particle_state(std::span<const std::size_t> only = {});
   void pass_kernel_moments();
   void pass_rates();
   void summation_area();
@@ -194,6 +200,7 @@ class ReachModel final : public sim::Model {
   std::vector<ReachSetup> reaches_;
   std::vector<real> offset_;  ///< global chainage of each reach's s = 0
   std::vector<real> h_floor_;  ///< smallest h per reach (m)
+  std::vector<std::size_t> refreshed_buffers_;  ///< refresh_interface_buffers' particles (kept for its capacity)
   std::vector<real> min_split_volume_;  ///< no split below this volume, per reach (m^3)
   std::size_t split_count_ = 0;
   real step_time_ = 0;  ///< the clock of step() (tests, benchmarks): open boundaries read the time

@@ -140,6 +140,7 @@
 // SPH sum: they are kept per region in their own cell list (RepellentLine), not in the store.
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -236,6 +237,7 @@ class RegionModel final : public sim::Model {
   std::vector<real> sample(const sim::ProbePoint& point) const override;
   couple::Port* interface_port(const std::string& name) override;
   std::vector<couple::PortState> sample_inside(const std::string& name, std::span<const real> inside) const override;
+  void refresh_interface_buffers(real time) override;
 
   std::size_t region_index(const std::string& name) const;
   const RegionSetup& region(std::size_t r) const { return regions_[r]; }
@@ -245,12 +247,26 @@ class RegionModel final : public sim::Model {
   const NeighbourSearch& neighbour_search() const noexcept { return search_; }
   /// Neighbour update + rates now (tests and benchmarks; the stages do this in a run).
   void compute_rates();
+  /// compute_rates after derive_particle_state: the rates phase of a step (sim/model.hpp).
+  void pair_rates();
   /// Only the two SPH pair passes (moments and rates) over the current state (benchmarks).
   void compute_pair_passes();
   /// One whole step outside the stage graph (tests, benchmarks).
   void step(real dt);
   /// Pair interactions (candidate pairs inside the kernel support) of one rates pass.
   std::size_t count_pairs() const;
+
+  /// Shepard sums over the fluid of region r at p (and its buffers with `with_buffer`): depth,
+  /// velocity, weight, largest h.
+  struct FluidSample {
+    real d = 0, u = 0, v = 0, level = 0, weight = 0, h_max = 0;
+  };
+  /// The probes' and the boundaries' samples.
+  FluidSample sample_fluid(std::size_t r, real px, real py, bool with_buffer = false) const;
+  /// sample_fluid at the points (px[k], py[k]), a batch of them at a time (out: one per point):
+  /// the coupler's stations and the segments' interior samples. The same sums as sample_fluid.
+  void sample_fluid_points(std::size_t r, std::span<const real> px, std::span<const real> py, bool with_buffer,
+                           std::span<FluidSample> out) const;
 
   struct Fields {
     FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, Axx, Axy, Ayy, gx, gy, one_sided, shore, kind, region, nud;  // hot
@@ -267,7 +283,8 @@ class RegionModel final : public sim::Model {
   void set_lattice_moments(std::size_t i);  ///< A and M of a full lattice support
   void split_thin_particles();
   void update_neighbours(real lookahead);
-  void derive_particle_state();
+  /// Volume, level, celerity, h, ... from the depth: every fluid and buffer particle, or those in `only`.
+  void derive_particle_state(std::span<const std::size_t> only = {});
   // The pair passes skip candidate batches with no lane within its pair's support x
   // max(h_i, h_j) (for_each_candidate_within_2d): every pair term is a kernel of h_i, h_j or
   // their mean, so the sums are the same bit for bit.
@@ -323,22 +340,20 @@ class RegionModel final : public sim::Model {
   void update_open_boundaries(real time);
   /// The boundary state of every column, `elapsed` after the last one.
   void set_segment_state(OpenSegment& segment, real time, real elapsed) const;
+  /// An interface buffer particle i in column `column` of `segment` takes the other model's
+  /// state where it sits (the port's stations and hand-over).
+  void set_interface_buffer_state(const OpenSegment& segment, std::size_t column, std::size_t i);
   /// The open segment whose buffer strip holds p (beyond the edge, within its length), or -1;
   /// `along` and `beyond` are p's coordinates along the edge and out of the water.
   int segment_at(std::size_t region, geometry::Point p, real& along, real& beyond) const noexcept;
   bool crossed_open_edge(std::size_t region, geometry::Point p) const noexcept;
   /// Whether edge `edge` of region `region`'s outline is an open boundary (segments_).
   bool is_open_edge(std::size_t region, std::size_t edge) const noexcept;
-  /// Shepard sums over the fluid of region r at p (and its buffers with `with_buffer`): depth,
-  /// velocity, weight, largest h.
-  struct FluidSample {
-    real d = 0, u = 0, v = 0, level = 0, weight = 0, h_max = 0;
-  };
-  FluidSample sample_fluid(std::size_t r, real px, real py, bool with_buffer = false) const;
   std::size_t region_of(std::size_t i) const noexcept { return static_cast<std::size_t>(store_.data(f_.region)[i]); }
   bool is_wall(std::size_t i) const noexcept { return store_.data(f_.kind)[i] != 0; }
 
   std::vector<RegionSetup> regions_;
+  std::vector<std::size_t> refreshed_buffers_;  ///< refresh_interface_buffers' particles (kept for its capacity)
   std::vector<real> h_floor_;
   Solver2DConfig config_;
   ParticleStore store_;
