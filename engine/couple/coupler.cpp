@@ -68,7 +68,10 @@ StageSpec Coupler::stage(const std::string& name, const sim::StepContext& contex
   const sim::StepContext* step = &context;
   return {name, std::move(reads), std::move(writes), [this, models, step, fraction] {
             exchange();
-            for (sim::Model* m : models) m->refresh_interface_buffers(step->time + fraction * step->dt);
+            // Each model's buffers from its own ports: the models side by side.
+            tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t k) {
+              models[k]->refresh_interface_buffers(step->time + fraction * step->dt);
+            });
           }};
 }
 
