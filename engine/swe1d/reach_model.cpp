@@ -1285,17 +1285,22 @@ void ReachModel::set_buffer_state(const OpenEnd& end, std::size_t i) noexcept {
   store_.data(f_.h)[i] = std::min(std::max(config_.h_factor * store_.data(f_.m)[i] / A[i], h_floor_[end.reach]), h_cap_);
 }
 
-void ReachModel::apply_boundary_states() {
-  if (open_ends_.empty()) return;
+const std::vector<std::size_t>& ReachModel::apply_boundary_states(bool interfaces_only) {
+  std::vector<std::size_t>& applied = applied_buffers_;
+  applied.clear();
+  if (open_ends_.empty()) return applied;
   const std::size_t n = store_.size();
   const real* role = store_.data(f_.role);
   for (std::size_t i = 0; i < n; ++i) {
-    if (role[i] == 0) continue;
+    if (role[i] == 0 || store_.is_marked(i)) continue;
     const int e = open_end_of(i);
     if (e < 0) continue;
     const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
-    if (end.area > 0) set_buffer_state(end, i);
+    if (!(end.area > 0) || (interfaces_only && !end.condition->is_interface())) continue;
+    set_buffer_state(end, i);
+    applied.push_back(i);
   }
+  return applied;
 }
 
 void ReachModel::refresh_interface_buffers(real time) {
@@ -1305,21 +1310,7 @@ void ReachModel::refresh_interface_buffers(real time) {
       set_boundary_state(end, time, 0);
       any = true;
     }
-  if (!any) return;
-  const std::size_t n = store_.size();
-  const real* role = store_.data(f_.role);
-  std::vector<std::size_t>& refreshed = refreshed_buffers_;
-  refreshed.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (role[i] == 0 || store_.is_marked(i)) continue;
-    const int e = open_end_of(i);
-    if (e < 0) continue;
-    const OpenEnd& end = open_ends_[static_cast<std::size_t>(e)];
-    if (!end.condition->is_interface() || !(end.area > 0)) continue;
-    set_buffer_state(end, i);
-    refreshed.push_back(i);
-  }
-  derive_particle_state(refreshed);
+  if (any) derive_particle_state(apply_boundary_states(true));
 }
 
 void ReachModel::update_open_boundaries(real time) {

@@ -237,6 +237,27 @@ TEST_CASE("check on a valid case lists every resolved key with its units and ori
   CHECK_FALSE(fs::exists(box.path("out")));  // check writes nothing
 }
 
+// The coupler is a node between each rates evaluation's derive and rates phases, twice a step
+// (couple/coupler.hpp): both models' rates read the interface buffers it has just set.
+TEST_CASE("check on a coupled case shows the coupler between derive and rates, after predict and after correct") {
+  require_cli();
+  Sandbox box;
+  const fs::path file = box.write_case(
+      "[case]\nname = \"joined\"\n[time]\nend = 0.5\n[[region]]\nname = \"basin\"\n"
+      "outline = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]\nspacing = 0.5\n"
+      "[[region.initial]]\ndepth = 1.0\n"
+      "[[reach]]\nname = \"r\"\ncentreline = [[-10.0, 5.0], [0.0, 5.0]]\nspacing = 0.5\n"
+      "[[reach.station]]\nshape = \"rectangular\"\nbottom_width = 10.0\n[[reach.initial]]\ndepth = 1.0\n"
+      "[[interface]]\nname = \"i\"\nreach = \"r\"\nend = \"downstream\"\nregion = \"basin\"\nedge = 3\n");
+  const Result r = box.run({"check", file.string()});
+  show("check", r);
+  REQUIRE(r.exit_code == exit_ok);
+  for (const char* edge : {"couple_mid <- 1d.derive_mid, 2d.derive_mid", "1d.rates_mid <- couple_mid",
+                           "2d.rates_mid <- couple_mid", "couple_end <- 1d.derive_end, 2d.derive_end",
+                           "1d.rates_end <- couple_end", "2d.rates_end <- couple_end"})
+    CHECK_MESSAGE(contains(r.out, edge), "the stage graph has no edge '" << edge << "'");
+}
+
 TEST_CASE("run --quiet on a valid case writes every output and nothing to stderr") {
   require_cli();
   Sandbox box;

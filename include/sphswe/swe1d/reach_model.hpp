@@ -182,8 +182,9 @@ class ReachModel final : public sim::Model {
   void update_open_boundaries(real time);
   /// The boundary state of this step, `elapsed` after the last one.
   void set_boundary_state(OpenEnd& end, real time, real elapsed) const;
-  /// Every buffer particle takes its end's state (after the summation depth, which has none).
-  void apply_boundary_states();
+  /// Every buffer particle (of an interface, with `interfaces_only`) takes its end's state
+  /// (after the summation depth, which has none; after the coupler's stations). Returns them.
+  const std::vector<std::size_t>& apply_boundary_states(bool interfaces_only = false);
   /// The open end whose buffer holds particle i (beyond an end of its reach), or -1.
   int open_end_of(std::size_t i) const noexcept;
   bool is_wall(std::size_t r, bool upstream) const noexcept { return end_index_[r][upstream ? 0 : 1] < 0; }
@@ -200,7 +201,7 @@ class ReachModel final : public sim::Model {
   std::vector<ReachSetup> reaches_;
   std::vector<real> offset_;  ///< global chainage of each reach's s = 0
   std::vector<real> h_floor_;  ///< smallest h per reach (m)
-  std::vector<std::size_t> refreshed_buffers_;  ///< refresh_interface_buffers' particles (kept for its capacity)
+  std::vector<std::size_t> applied_buffers_;  ///< apply_boundary_states' particles (kept for its capacity)
   std::vector<real> min_split_volume_;  ///< no split below this volume, per reach (m^3)
   std::size_t split_count_ = 0;
   real step_time_ = 0;  ///< the clock of step() (tests, benchmarks): open boundaries read the time

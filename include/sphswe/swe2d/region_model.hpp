@@ -264,7 +264,7 @@ class RegionModel final : public sim::Model {
   /// The probes' and the boundaries' samples.
   FluidSample sample_fluid(std::size_t r, real px, real py, bool with_buffer = false) const;
   /// sample_fluid at the points (px[k], py[k]), a batch of them at a time (out: one per point):
-  /// the coupler's stations and the segments' interior samples. The same sums as sample_fluid.
+  /// the coupler's stations and the segments' interior samples. sample_fluid's sums, to round-off.
   void sample_fluid_points(std::size_t r, std::span<const real> px, std::span<const real> py, bool with_buffer,
                            std::span<FluidSample> out) const;
 
