@@ -1722,79 +1722,21 @@ sim::ProbeColumns RegionModel::probe_columns() const {
 }
 
 RegionModel::FluidSample RegionModel::sample_fluid(std::size_t r, real px, real py, bool with_buffer) const {
-  // Normalised kernel sums (Shepard) over the fluid of region r at (px, py).
   FluidSample out;
-  if (store_.size() == 0) return out;
-  const CellGrid& grid = search_.grid();
-  // Only the cells within reach of the point, not all 3 x 3 around it: a particle with weight
-  // here lies within the largest support (support x h_limit) and has moved at most
-  // cell / 2 - h_limit since it was binned (NeighbourSearch's bound). The coupler samples every
-  // interface this way each step.
-  const real h_limit = search_.h_limit();
-  const real reach = Kernel::support * h_limit + std::max(grid.cell_size() / 2 - h_limit, real(0));
-  std::int64_t cx_lo, cy_lo, cx_hi, cy_hi;
-  grid.cell_coordinates(px - reach, py - reach, cx_lo, cy_lo);
-  grid.cell_coordinates(px + reach, py + reach, cx_hi, cy_hi);
-  const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
-  const real *d = store_.data(f_.d), *level = store_.data(f_.level), *u = store_.data(f_.u), *v = store_.data(f_.v);
-  const real *kind = store_.data(f_.kind), *region = store_.data(f_.region);
-  // Which candidates count (water of region r within its own reach: beyond it the kernel is
-  // exactly zero, most of the candidates in these cells) is decided a batch at a time; the
-  // kernel sums then take the lanes kept one by one in candidate order, so they add the same
-  // terms in the same order as a candidate-by-candidate loop (bit-identical). The batch test
-  // saves that loop's branches, which pass and fail in no pattern: the coupler's stage, these
-  // samples, took 27 % less (cases/bend180 coupled, stage clocks).
-  using T = real_batch;
-  const T px_b(px), py_b(py), region_b(static_cast<real>(r));
-  const T also_water(with_buffer ? buffer_kind : fluid_kind);  // the buffers' water, if asked for
-  for (std::int64_t cy = cy_lo; cy <= cy_hi; ++cy)
-    for (std::int64_t cx = cx_lo; cx <= cx_hi; ++cx) {
-      const std::uint64_t key = grid.key_of_cell(cx, cy);
-      if (key == ~std::uint64_t{0}) continue;
-      const std::size_t cell = grid.find_cell(key);
-      if (cell >= grid.cell_count()) continue;
-      const IndexRange range = grid.cell(cell);
-      for_each_candidate<T>(std::span<const IndexRange>(&range, 1), [&](std::size_t j0, const auto& lanes) {
-        const T kind_j = load_at<T>(kind, j0);
-        const auto water = kind_j == T(fluid_kind) || kind_j == also_water;
-        const T rx_b = px_b - load_at<T>(x, j0), ry_b = py_b - load_at<T>(y, j0);
-        const T support_b = kernel_reach(load_at<T>(h, j0));
-        const auto kept = lanes && water && load_at<T>(region, j0) == region_b &&
-                          !(rx_b * rx_b + ry_b * ry_b > support_b * support_b);
-        for (unsigned bits = lane_bits(kept); bits != 0; bits &= bits - 1) {
-          const std::size_t j = j0 + static_cast<std::size_t>(__builtin_ctz(bits));
-          // The batch test again in scalar: the same expressions as the kernel's argument, so
-          // r comes out rounded as it always did (the compiler may fuse either into an FMA). A
-          // lane the two tests judge differently lies at the reach's rounding edge, where the
-          // kernel is exactly zero.
-          const real rx = px - x[j], ry = py - y[j], support_j = kernel_reach(h[j]);
-          if (rx * rx + ry * ry > support_j * support_j) continue;
-          const real w = V[j] * Kernel::value(planar_length(rx, ry), 1 / h[j]);
-          if (w > 0) out.h_max = std::max(out.h_max, h[j]);
-          out.weight += w;
-          out.d += w * d[j];
-          out.level += w * level[j];
-          out.u += w * u[j];
-          out.v += w * v[j];
-        }
-      });
-    }
-  if (out.weight > 0) {
-    out.d /= out.weight;
-    out.level /= out.weight;
-    out.u /= out.weight;
-    out.v /= out.weight;
-  }
+  sample_fluid_points(r, std::span<const real>(&px, 1), std::span<const real>(&py, 1), with_buffer,
+                      std::span<FluidSample>(&out, 1));
   return out;
 }
 
 void RegionModel::sample_fluid_points(std::size_t r, std::span<const real> px, std::span<const real> py, bool with_buffer,
                                       std::span<FluidSample> out) const {
-  // sample_fluid at up to a batch of points at once, the points as the lanes: the coupler's
-  // stations and a segment's interior samples lie a spacing or so apart, so one point's
-  // candidates are most of its neighbours' too. Each candidate is loaded once and weighed for
-  // every point; the per-point sums take the same terms in the same order as sample_fluid's
-  // (the extra candidates add exact zeros: beyond its support the kernel is exactly zero).
+  // Normalised kernel sums (Shepard) over the water of region r, a batch of points at once, the
+  // points as the lanes: the coupler's stations and a segment's interior samples lie a spacing
+  // or so apart, so one point's candidates are most of its neighbours' too. Each candidate in
+  // the cells within reach of the batch is loaded once and weighed for every point (beyond its
+  // support the kernel is exactly zero). The cells within reach: a particle with weight at a
+  // point lies within the largest support (support x h_limit) and has moved at most
+  // cell / 2 - h_limit since it was binned (NeighbourSearch's bound).
   using T = real_batch;
   for (FluidSample& f : out) f = {};
   if (store_.size() == 0) return;

@@ -14,6 +14,7 @@
 
 #include "sphswe/core/error.hpp"
 #include "sphswe/io/esri_ascii_grid.hpp"
+#include "sphswe/sph/wendland_kernel.hpp"
 #include "sphswe/swe2d/region_model.hpp"
 
 using namespace sphswe;
@@ -639,18 +640,19 @@ TEST_CASE("turbulence closure: Elder's part is lambda u* d with u* from Manning"
   CHECK(worst <= 1e-12);
 }
 
-// The coupler's stations are sampled a batch of points at a time (sample_fluid_points); each
-// point must read what the one-point sample reads there. A dam break's water (two depths, a
-// few steps on, so the arrangement and the state vary), points along lines and scattered,
-// near the walls, in the water and outside the box (a partial or empty neighbourhood).
-TEST_CASE("sampling a batch of points gives each point's one-point sample") {
+// The Shepard samples (probes, open edges, the coupler's stations: sample_fluid_points, a batch
+// of points at a time through the cell grid) against the same sums over every particle of the
+// store: a dam break's water (two depths, a few steps on, so the arrangement and the state
+// vary), points along a line, as the coupler's stations lie, and scattered, near the walls, in
+// the water and outside the box (a partial or empty neighbourhood).
+TEST_CASE("the batched Shepard samples equal the sums over every particle") {
   RegionModel model({equal_mass_two_depths(20, 10, 0.5, 10, 2.0, 1.0, true)}, Solver2DConfig{});
   model.initialise();
   for (int k = 0; k < 5; ++k) model.step(0.02);
   std::mt19937 random(7);
   std::uniform_real_distribution<real> along(-3.0, 23.0), across(-3.0, 13.0);
   std::vector<real> px, py;
-  for (int k = 0; k < 13; ++k) {  // a line of stations, as the coupler's, and scattered points
+  for (int k = 0; k < 13; ++k) {
     px.push_back(9.0 + 0.5 * k);
     py.push_back(0.25);
   }
@@ -660,18 +662,36 @@ TEST_CASE("sampling a batch of points gives each point's one-point sample") {
   }
   std::vector<RegionModel::FluidSample> batch(px.size());
   model.sample_fluid_points(0, px, py, false, batch);
+  const auto& f = model.fields();
+  const ParticleStore& s = model.store();
   real worst = 0;
   std::size_t empty = 0;
   for (std::size_t k = 0; k < px.size(); ++k) {
-    const RegionModel::FluidSample one = model.sample_fluid(0, px[k], py[k]);
-    if (one.weight == 0) ++empty;
-    CHECK(batch[k].h_max == one.h_max);
-    for (auto [a, b] : {std::pair{batch[k].weight, one.weight}, {batch[k].d, one.d}, {batch[k].level, one.level},
-                        {batch[k].u, one.u}, {batch[k].v, one.v}})
-      worst = std::max(worst, std::abs(a - b) / std::max(std::abs(b), real(1e-3)));
+    RegionModel::FluidSample all;
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      if (s.data(f.kind)[j] != 0) continue;  // water only (no buffers here)
+      const real r = std::hypot(px[k] - s.data(f.x)[j], py[k] - s.data(f.y)[j]);
+      const real w = s.data(f.V)[j] * WendlandC2<2>::value(r, 1 / s.data(f.h)[j]);
+      if (w > 0) all.h_max = std::max(all.h_max, s.data(f.h)[j]);
+      all.weight += w;
+      all.d += w * s.data(f.d)[j];
+      all.level += w * s.data(f.level)[j];
+      all.u += w * s.data(f.u)[j];
+      all.v += w * s.data(f.v)[j];
+    }
+    if (all.weight == 0) ++empty;
+    CHECK(batch[k].h_max == all.h_max);
+    const real scale = std::max(all.weight, real(1e-3));
+    worst = std::max(worst, std::abs(batch[k].weight - all.weight) / scale);
+    if (all.weight > 0)
+      for (auto [a, b] : {std::pair{batch[k].d, all.d / all.weight}, {batch[k].level, all.level / all.weight},
+                          {batch[k].u, all.u / all.weight}, {batch[k].v, all.v / all.weight}})
+        worst = std::max(worst, std::abs(a - b) / std::max(std::abs(b), real(1e-3)));
+    const RegionModel::FluidSample one = model.sample_fluid(0, px[k], py[k]);  // the probes' path
+    CHECK(one.weight == batch[k].weight);
   }
-  MESSAGE("batch against one-point samples at " << px.size() << " points (" << empty
+  MESSAGE("batched Shepard samples against the sums over every particle at " << px.size() << " points (" << empty
           << " outside the water): largest relative difference " << worst);
   CHECK(empty > 0);
-  CHECK(worst <= 1e-13);
+  CHECK(worst <= 1e-12);
 }

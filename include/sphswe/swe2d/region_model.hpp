@@ -261,10 +261,10 @@ class RegionModel final : public sim::Model {
   struct FluidSample {
     real d = 0, u = 0, v = 0, level = 0, weight = 0, h_max = 0;
   };
-  /// The probes' and the boundaries' samples.
+  /// At one point (the probes).
   FluidSample sample_fluid(std::size_t r, real px, real py, bool with_buffer = false) const;
-  /// sample_fluid at the points (px[k], py[k]), a batch of them at a time (out: one per point):
-  /// the coupler's stations and the segments' interior samples. sample_fluid's sums, to round-off.
+  /// At the points (px[k], py[k]), a batch of them at a time (out: one per point): the
+  /// coupler's stations and the open edges' interior samples, points close together.
   void sample_fluid_points(std::size_t r, std::span<const real> px, std::span<const real> py, bool with_buffer,
                            std::span<FluidSample> out) const;
 
