@@ -51,7 +51,7 @@ struct PortState {
 };
 
 struct Port {
-  /// Filled by the coupler before the neighbour update.
+  /// Filled by the coupler twice a step (after predict and after correct, couple/coupler.hpp).
   std::vector<real> beyond;          ///< station distances beyond the line, ascending from 0 (m)
   std::vector<PortState> stations;   ///< the other model's state there
   real received = 0;                 ///< cumulative volume handed over by the coupler (m^3)
