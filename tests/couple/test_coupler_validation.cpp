@@ -9,7 +9,8 @@
 //  * cases/coupled_dambreak (Stoker bore from a reach through a region into a reach) against
 //    all_2d.toml and Stoker at t = 100 s, more than 10 m from the bore: within 2 %; the wave
 //    reflected at each interface (10 m upstream of it, after the bore has passed, against the
-//    run without that interface) at most 2 % of the incident height;
+//    run without that interface: all-1D, all-2D, and for the second line also
+//    first_line_only.toml, which has the first line) at most 2 % of the incident height;
 //  * the ledger of both closes to 1e-9 and the two sides' exchange cancels.
 // Binding: the ledgers, the uniform flow's depth and discharge (every instant and the mean
 // profile), its level steps, and the dam break's profiles. The open item (cases/coupled_*/README.md),
@@ -228,6 +229,7 @@ namespace {
 struct DamBreakFigures {
   double worst_2d = 0, worst_stoker = 0;  ///< largest relative depth difference, beyond 10 m of the bore
   double first = 0, second = 0;           ///< reflected at the 1D -> 2D and 2D -> 1D lines, over the incident height
+  double second_own = 0;                  ///< the 2D -> 1D one against first_line_only.toml
 };
 
 const DamBreakFigures& dambreak_figures() {
@@ -247,7 +249,8 @@ const DamBreakFigures& dambreak_figures() {
         worst_stoker = std::max(worst_stoker, std::abs(p.d[k] / stoker.depth(p.x[k], t) - 1));
       }
     // Reflections: 10 m upstream of each interface, after the bore has passed, the coupled depth
-    // against the run without that interface (all-1D for the first, all-2D for the second).
+    // against the run without that interface (all-1D for the first, all-2D for the second; the
+    // second also against first_line_only.toml, below).
     const double incident = stoker.hm - 0.5;
     auto reflection = [&](const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
                           double x) {
@@ -272,11 +275,20 @@ const DamBreakFigures& dambreak_figures() {
     const double first = reflection(gauge(coupled.out_dir, "x590"), gauge(all_1d.out_dir, "x590"), 590);
     const double second =
         reflection(section_gauge(coupled.out_dir, "x680"), section_gauge(all_2d.out_dir, "x680"), 680);
+    // The second line's own wavelet, for the record: against a run with the first line and not
+    // the second (the region extended to 800 m), which the first line's offset inside the region
+    // does not fill in as it partly does against all-2D (cases/coupled_dambreak/README.md).
+    const auto first_only = run_case("coupled_dambreak", {"output.frames=false"}, "first_line_only.toml");
+    const double second_own =
+        reflection(section_gauge(coupled.out_dir, "x680"), section_gauge(first_only.out_dir, "x680"), 680);
+    std::printf("coupled_dambreak: reflected at the 2D->1D interface against first_line_only.toml %.1f %% of the "
+                "incident height\n",
+                100 * second_own);
     std::printf("coupled_dambreak at t = 100 s, beyond 10 m of the bore: vs all-2D %.2f %%, vs Stoker %.2f %% "
                 "(largest); reflected at the 1D->2D interface %.1f %%, at the 2D->1D interface %.1f %% of the incident "
                 "height %.3f m\n",
                 100 * worst_2d, 100 * worst_stoker, 100 * first, 100 * second, incident);
-    return DamBreakFigures{worst_2d, worst_stoker, first, second};
+    return DamBreakFigures{worst_2d, worst_stoker, first, second, second_own};
   }();
   return result;
 }
@@ -294,4 +306,5 @@ TEST_CASE("coupled dam break: the wave reflected at each interface <= 2 % of the
   const DamBreakFigures& f = dambreak_figures();
   CHECK(f.first <= 0.02);
   CHECK(f.second <= 0.02);
+  CHECK(f.second_own <= 0.02);
 }
