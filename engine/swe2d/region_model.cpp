@@ -1382,20 +1382,30 @@ void RegionModel::compute_pair_passes() {
 }
 
 void RegionModel::compute_rates() {
-  derive_particle_state();
+  derive_for_rates();
   pair_rates();
 }
 
-void RegionModel::pair_rates() {
+void RegionModel::update_wall_state() {
   if (config_.simd) pass_wall_state<real_batch>();
   else pass_wall_state<real>();
   if (has_mirror_) refresh_mirror_ghosts(false);
-  if (config_.depth_by_summation) {
-    if (config_.simd) summation_depth<real_batch>();
-    else summation_depth<real>();
-    derive_particle_state();
-    if (has_mirror_) refresh_mirror_ghosts(false);
-  }
+}
+
+void RegionModel::derive_for_rates() {
+  derive_particle_state();
+  if (!config_.depth_by_summation) return;
+  // The summation depth is part of the state the coupler samples and the passes read; its sums
+  // take in the dummies (their m from the wall state), so the walls come first here.
+  update_wall_state();
+  if (config_.simd) summation_depth<real_batch>();
+  else summation_depth<real>();
+  derive_particle_state();
+  if (has_mirror_) refresh_mirror_ghosts(false);
+}
+
+void RegionModel::pair_rates() {
+  if (!config_.depth_by_summation) update_wall_state();  // with the summation depth derive_for_rates did
   compute_pair_passes();
 }
 
@@ -1556,7 +1566,7 @@ StageSpec RegionModel::stage(sim::StepPhase phase, const sim::StepContext& conte
     update_neighbours(1.5 * umax * step.dt);
   };
   bodies.predict = [this](const sim::StepContext& step) { predict(step.dt); };
-  bodies.derive = [this](const sim::StepContext&) { derive_particle_state(); };
+  bodies.derive = [this](const sim::StepContext&) { derive_for_rates(); };
   bodies.rates = [this](const sim::StepContext&) { pair_rates(); };
   bodies.correct = [this](const sim::StepContext& step) { correct(step.dt); };
   return sim::model_stage(key(), phase, context, bodies);

@@ -247,7 +247,10 @@ class RegionModel final : public sim::Model {
   const NeighbourSearch& neighbour_search() const noexcept { return search_; }
   /// Neighbour update + rates now (tests and benchmarks; the stages do this in a run).
   void compute_rates();
-  /// compute_rates after derive_particle_state: the rates phase of a step (sim/model.hpp).
+  /// The two halves of compute_rates, the derive and rates phases of a step (sim/model.hpp):
+  /// the per-particle state (and the summation depth, with the dummies it needs), then the
+  /// dummies' state and the pair passes.
+  void derive_for_rates();
   void pair_rates();
   /// Only the two SPH pair passes (moments and rates) over the current state (benchmarks).
   void compute_pair_passes();
@@ -285,6 +288,8 @@ class RegionModel final : public sim::Model {
   void update_neighbours(real lookahead);
   /// Volume, level, celerity, h, ... from the depth: every fluid and buffer particle, or those in `only`.
   void derive_particle_state(std::span<const std::size_t> only = {});
+  /// The dummy walls' state and the mirror ghosts, from the water's.
+  void update_wall_state();
   // The pair passes skip candidate batches with no lane within its pair's support x
   // max(h_i, h_j) (for_each_candidate_within_2d): every pair term is a kernel of h_i, h_j or
   // their mean, so the sums are the same bit for bit.
