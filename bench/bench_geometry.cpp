@@ -2,14 +2,21 @@
 //  - BM_domain_contains: Domain::contains over the water particles of Rozovskii's bend
 //    (cases/bend180: two arcs, six segments; lattice at 0.025 m, jittered by 0.2 dx), the test
 //    RegionModel::reflect_at_walls makes for every particle twice a step (ns/particle).
+//  - BM_domain_contains_in_step: the same queries as a step makes them, in the store's order
+//    (cells of 2.75 h in Morton order, as the neighbour search sorts) and after a stream through
+//    64 MB has evicted the caches, as a step's passes over the fields and this host's other
+//    tenants (its L3 is shared) leave them: in a run the raster's lines miss on nearly every
+//    query, which the cache-hot loop above does not show.
 //  - BM_domain_build: building that Domain (edge index and side raster), paid once per region.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
 #include "bench_support.hpp"
 #include "sphswe/geometry/domain.hpp"
+#include "sphswe/neighbour/morton.hpp"
 
 using namespace sphswe;
 using geometry::Domain;
@@ -45,6 +52,38 @@ static void BM_domain_contains(benchmark::State& state) {
   state.counters["particles/s"] = benchmark::Counter(double(points.size()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_domain_contains)->Unit(benchmark::kMillisecond);
+
+static void BM_domain_contains_in_step(benchmark::State& state) {
+  const Domain domain = bend_domain();
+  const real dx = 0.025, cell = 2.75 * 1.3 * dx;
+  std::vector<Point> points = domain.lattice_points(dx, {0, 0});
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<real> jitter(-0.2 * dx, 0.2 * dx);
+  for (Point& p : points) p = {p[0] + jitter(rng), p[1] + jitter(rng)};
+  const auto key = [&](const Point& p) {
+    return morton_encode(std::uint32_t((p[0] + 10) / cell), std::uint32_t((p[1] + 10) / cell));
+  };
+  std::shuffle(points.begin(), points.end(), rng);  // within a cell: no order
+  std::stable_sort(points.begin(), points.end(), [&](const Point& a, const Point& b) { return key(a) < key(b); });
+  std::vector<real> fields(std::size_t(1) << 23, 1.0);  // 64 MB, past the L3 this host shares with others
+  std::size_t inside = 0;
+  real sink = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (real& f : fields) f += 1;
+    sink += fields[state.iterations() % fields.size()];
+    state.ResumeTiming();
+    inside = 0;
+    for (const Point& p : points) inside += domain.contains(p);
+    benchmark::DoNotOptimize(inside);
+  }
+  benchmark::DoNotOptimize(sink);
+  state.counters["particles"] = double(points.size());
+  state.counters["inside"] = double(inside);
+  state.counters["ns/particle"] = bench::ns_per_item(points.size());
+  state.counters["particles/s"] = benchmark::Counter(double(points.size()) * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_domain_contains_in_step)->Unit(benchmark::kMillisecond);
 
 static void BM_domain_build(benchmark::State& state) {
   for (auto _ : state) {

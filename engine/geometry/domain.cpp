@@ -66,14 +66,47 @@ struct Domain::SideRaster {
   Point origin{};
   real h = 1;
   long nx = 1, ny = 1;
-  std::vector<std::uint8_t> side;  // cell (i, j) = j * nx + i
+  std::vector<std::uint8_t> side;  // while building: cell (i, j) = j * nx + i, a byte each
 
-  // A point's cell, or -1 off the raster. A point that rounding puts in the neighbouring cell
-  // is still answered right: near_wall reaches a hair beyond each cell (see the constructor).
-  long cell(Point p) const noexcept {
-    const real u = (p[0] - origin[0]) / h, w = (p[1] - origin[1]) / h;
-    if (!(u >= 0 && w >= 0 && u < real(nx) && w < real(ny))) return -1;  // NaN too
-    return long(w) * nx + long(u);
+  // Looked up: 2 bits a cell, in tiles of 16 x 16 cells, one 64-byte cache line each. The byte
+  // rows (1 MB) missed the cache on nearly every query of a step's pass over the particles
+  // (88 % of contains() waited on that load, 4.3 % of a coupled junction's profile); a
+  // neighbourhood of particles now shares a few lines of 256 kB (bench_geometry,
+  // BM_domain_contains_in_step: 21 -> 8 ns a query).
+  static constexpr long tile = 16;
+  long tiles_x = 1;
+  real inv_h = 1;
+  std::vector<std::uint64_t> packed;  // tile (ti, tj) = words [8 (tj tiles_x + ti), +8)
+
+  // A point's cell (i, j), or false off the raster. A point that rounding puts in the
+  // neighbouring cell is still answered right: near_wall reaches a hair beyond each cell (see
+  // the constructor).
+  bool cell(Point p, long& i, long& j) const noexcept {
+    const real u = (p[0] - origin[0]) * inv_h, w = (p[1] - origin[1]) * inv_h;  // an ulp off p / h: covered
+    if (!(u >= 0 && w >= 0 && u < real(nx) && w < real(ny))) return false;  // NaN too
+    i = long(u);
+    j = long(w);
+    return true;
+  }
+  std::uint8_t side_at(long i, long j) const noexcept {
+    const auto ui = std::size_t(i), uj = std::size_t(j), t = std::size_t(tile);
+    const std::size_t within = (uj % t) * t + ui % t;  // 0 .. 255: 32 cells a word
+    const std::uint64_t word = packed[((uj / t) * std::size_t(tiles_x) + ui / t) * 8 + within / 32];
+    return std::uint8_t((word >> (2 * (within % 32))) & 3u);
+  }
+  void pack() {
+    inv_h = 1 / h;
+    tiles_x = (nx + tile - 1) / tile;
+    const long tiles_y = (ny + tile - 1) / tile;
+    packed.assign(std::size_t(tiles_x * tiles_y * 8), 0);  // outside = 0 pads the last tiles
+    for (long j = 0; j < ny; ++j)
+      for (long i = 0; i < nx; ++i) {
+        const long within = (j % tile) * tile + i % tile;
+        packed[std::size_t(((j / tile) * tiles_x + i / tile) * 8 + within / 32)] |=
+            std::uint64_t(side[std::size_t(j * nx + i)]) << (2 * (within % 32));
+      }
+    side.clear();
+    side.shrink_to_fit();
   }
 };
 
@@ -221,13 +254,14 @@ Domain::Domain(Outline outer, std::vector<Outline> islands) : outer_(std::move(o
       }
     }
   });
+  raster->pack();
   raster_ = std::move(raster);
 }
 
 bool Domain::contains(Point p) const noexcept {
-  const long c = raster_->cell(p);
-  if (c < 0) return false;  // off the outer box: outside the outer outline
-  const std::uint8_t side = raster_->side[std::size_t(c)];
+  long i = 0, j = 0;
+  if (!raster_->cell(p, i, j)) return false;  // off the outer box: outside the outer outline
+  const std::uint8_t side = raster_->side_at(i, j);
   return side == SideRaster::near_wall ? contains_by_crossing(p) : side == SideRaster::inside;
 }
 

@@ -19,8 +19,9 @@ class Domain {
   Domain(Outline outer, std::vector<Outline> islands = {});
 
   /// Same answer as outer().contains(p) && no islands()[k].contains(p). A fine raster over the
-  /// outer box answers for every cell no wall comes near (a table lookup); points in the cells a
-  /// wall passes near take the crossing test over a uniform grid of the walls' edges.
+  /// outer box answers for every cell no wall comes near (a table lookup, 2 bits a cell in tiles
+  /// of one cache line); points in the cells a wall passes near take the crossing test over a
+  /// uniform grid of the walls' edges.
   bool contains(Point p) const noexcept;
   const Outline& outer() const noexcept { return outer_; }
   const std::vector<Outline>& islands() const noexcept { return islands_; }
