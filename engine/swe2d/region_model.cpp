@@ -936,9 +936,17 @@ void RegionModel::pass_wall_state() {
     pi.region = T(region[i]);
     WallSums<T> acc;
     for_each_candidate_within_2d<T>(candidates, x, y, h, x[i], y[i], h[i], Kernel::support, [&](std::size_t j, const auto& lanes) {
+      // A batch of the walls' own particles (next to a wall, most of a dummy's candidates: the
+      // sort keeps a cell's water before its dummies) would add exact zeros: skipped.
+      const T kj = load_at<T>(kind, j);
+      const auto water = lanes && (kj == T(fluid_kind) || kj == T(buffer_kind));
+      if constexpr (std::is_same_v<T, real>) {
+        if (!water) return;
+      } else if (!xsimd::any(water)) {
+        return;
+      }
       wall_pair(acc, pi, load_at<T>(x, j), load_at<T>(y, j), load_at<T>(V, j), load_at<T>(h, j), load_at<T>(u, j),
-                load_at<T>(v, j),
-                load_at<T>(level, j), load_at<T>(kind, j), load_at<T>(region, j), lanes);
+                load_at<T>(v, j), load_at<T>(level, j), kj, load_at<T>(region, j), lanes);
     });
     // Within a pair mean's support of some water, the dummy takes its state as the rates pass
     // reads it. Beyond every such support a fluid particle may still read it in its moments
