@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace sphswe {
@@ -13,7 +14,10 @@ ParticleStore::ParticleStore(std::string set_name, FieldRegistry registry)
     : set_name_(std::move(set_name)), registry_(std::move(registry)) {
   for (const FieldInfo& info : registry_.fields()) {
     arena_of_.push_back(info.access);
-    slot_.push_back(static_cast<std::uint32_t>(info.access == FieldAccess::hot ? hot_count_++ : cold_count_++));
+    const bool hot = info.access == FieldAccess::hot;
+    const auto slot = static_cast<std::uint32_t>(hot ? hot_count_++ : cold_count_++);
+    slot_.push_back(slot);
+    (info.carried ? (hot ? carried_hot_ : carried_cold_) : (hot ? scratch_hot_slots_ : scratch_cold_slots_)).push_back(slot);
   }
   grow(simd_width);
 }
@@ -42,12 +46,12 @@ void ParticleStore::grow(std::size_t min_capacity) {
   scratch_ids_.reset(new_capacity);
   removal_mark_.resize(new_capacity, 0);
   capacity_ = new_capacity;
-  fill_padding(size_);
+  fill_padding(size_, capacity_);
 }
 
-void ParticleStore::fill_padding(std::size_t from) {
+void ParticleStore::fill_padding(std::size_t from, std::size_t to) {
   for (FieldId f = 0; f < registry_.size(); ++f)
-    std::fill(field_pointer(f) + from, field_pointer(f) + capacity_, registry_.info(f).padding_value);
+    std::fill(field_pointer(f) + from, field_pointer(f) + to, registry_.info(f).padding_value);
 }
 
 std::size_t ParticleStore::append(std::size_t count) {
@@ -58,7 +62,8 @@ std::size_t ParticleStore::append(std::size_t count) {
     ids_[k] = next_id_++;
     removal_mark_[k] = 0;
   }
-  size_ = new_size;  // the new particles' fields already hold padding values
+  fill_padding(first, round_up_to_batch(new_size) + simd_width);  // the new particles and the lanes after them
+  size_ = new_size;
   index_of_stale_ = true;
   return first;
 }
@@ -116,23 +121,32 @@ void ParticleStore::apply_permutation(std::span<const ParticleIndex> new_to_old)
   };
   // The fields are independent: tasks of whole fields (a 2D store holds some sixty), each task
   // at least some 16k values, so a small store (a reach of a few hundred particles) stays serial.
+  // Scratch fields are not moved (FieldInfo::carried): after the swap they hold what the
+  // scratch arena held.
   const std::size_t fields_per_task = std::max<std::size_t>(1, (std::size_t{1} << 14) / std::max<std::size_t>(new_size, 1));
-  auto permute_arena = [&](AlignedBuffer<real>& arena, AlignedBuffer<real>& scratch, std::size_t fields) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, fields, fields_per_task),
+  auto permute_arena = [&](AlignedBuffer<real>& arena, AlignedBuffer<real>& scratch, const std::vector<std::uint32_t>& carried,
+                           [[maybe_unused]] const std::vector<std::uint32_t>& stale) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, carried.size(), fields_per_task),
                       [&](const tbb::blocked_range<std::size_t>& block) {
-                        for (std::size_t f = block.begin(); f != block.end(); ++f)
-                          permute_field(arena.data() + f * capacity_, scratch.data() + f * capacity_);
+                        for (std::size_t k = block.begin(); k != block.end(); ++k)
+                          permute_field(arena.data() + carried[k] * capacity_, scratch.data() + carried[k] * capacity_);
                       });
     std::swap(arena, scratch);
+#ifdef SPHSWE_DEBUG_CHECKS
+    for (std::uint32_t slot : stale) std::fill_n(arena.data() + slot * capacity_, new_size, std::numeric_limits<real>::quiet_NaN());
+#endif
   };
-  permute_arena(hot_, scratch_hot_, hot_count_);
-  permute_arena(cold_, scratch_cold_, cold_count_);
+  permute_arena(hot_, scratch_hot_, carried_hot_, scratch_hot_slots_);
+  permute_arena(cold_, scratch_cold_, carried_cold_, scratch_cold_slots_);
   for (std::size_t k = 0; k < new_size; ++k) scratch_ids_[k] = ids_[new_to_old[k]];
   std::swap(ids_, scratch_ids_);
   std::fill(removal_mark_.begin(), removal_mark_.end(), 0);
   marked_count_ = 0;
   size_ = new_size;
-  fill_padding(size_);
+  // Only the lanes a vector loop may read: the rest of the capacity was the whole sort's largest
+  // single cost (a broadcast store over some sixty fields, 1.3 % of a 2D channel's profile);
+  // append() pads what it adds.
+  fill_padding(size_, padded_size());
   ++order_generation_;
   index_of_stale_ = true;
 }

@@ -30,6 +30,11 @@ FieldRegistry make_registry() {
   auto cold = [&](const char* name, const char* units, const char* what, real pad = 0, bool out = false) {
     return r.add({name, units, what, FieldAccess::cold, pad, out});
   };
+  // Rewritten for every particle after each neighbour update's sort, before any read: not
+  // permuted (FieldInfo::carried).
+  auto scratch = [&](const char* name, const char* units, const char* what, real pad = 0) {
+    return r.add({name, units, what, FieldAccess::cold, pad, false, false});
+  };
   // Order matters only for readability; FieldIds are looked up by name below.
   hot("sg", "m", "global chainage (reach offset + s), the neighbour-search coordinate", 1e30);
   hot("h", "m", "smoothing length", 1, true);
@@ -55,9 +60,9 @@ FieldRegistry make_registry() {
   cold("Q", "m^3/s", "discharge A u", 0, true);
   cold("reach", "1", "index of the reach (order of [[reach]] in the case file)", 0, true);
   cold("role", "1", "0: water; 1: buffer particle beyond an open end (imposed state, not stored water)", 0, true);
-  cold("sg0", "m", "global chainage at the start of the step");
-  cold("u0", "m/s", "velocity at the start of the step");
-  cold("A0", "m^2", "area at the start of the step", 1);
+  scratch("sg0", "m", "global chainage at the start of the step");
+  scratch("u0", "m/s", "velocity at the start of the step");
+  scratch("A0", "m^2", "area at the start of the step", 1);
   cold("dudt", "m/s^2", "velocity rate");
   cold("dAdt", "m^2/s", "area rate");
   cold("blend_k", "1", "cross-section station below the particle");

@@ -46,6 +46,11 @@ FieldRegistry make_registry() {
   auto cold = [&](const char* name, const char* units, const char* what, real pad = 0, bool out = false) {
     return r.add({name, units, what, FieldAccess::cold, pad, out});
   };
+  // Rewritten, for every particle that reads it, after each neighbour update's sort and before
+  // any read: not permuted (FieldInfo::carried).
+  auto scratch = [&](const char* name, const char* units, const char* what, real pad = 0, bool out = false) {
+    return r.add({name, units, what, FieldAccess::cold, pad, out, false});
+  };
   hot("x", "m", "position x", 1e30, true);
   hot("y", "m", "position y", 1e30, true);
   hot("h", "m", "smoothing length", 1, true);
@@ -69,16 +74,13 @@ FieldRegistry make_registry() {
   hot("region", "1", "index of the region (order of [[region]] in the case file)", -1, true);
   hot("nud", "m^3/s", "eddy viscosity times depth, nu_t d (turbulence closure; 0 without)", 0);
   cold("m", "m^3", "water volume carried by the particle (constant; dummy: spacing^2 d)", 0, true);
-  cold("inv_lbar", "1", "inverse scalar gradient renormalisation, pair-mean kernel (fluid; read by repellent walls only, the pair passes take A)", 1);
-  cold("Mxx", "1", "inverse renormalisation matrix, xx", 1);
-  cold("Mxy", "1", "inverse renormalisation matrix, xy", 0);
-  cold("Myy", "1", "inverse renormalisation matrix, yy", 1);
-  cold("div", "1/s", "velocity divergence (renormalised)");
-  cold("x0", "m", "x at the start of the step");
-  cold("y0", "m", "y at the start of the step");
-  cold("u0", "m/s", "u at the start of the step");
-  cold("v0", "m/s", "v at the start of the step");
-  cold("d0", "m", "depth at the start of the step", 1);
+  scratch("inv_lbar", "1", "inverse scalar gradient renormalisation, pair-mean kernel (fluid; read by repellent walls only, the pair passes take A)", 1);
+  scratch("div", "1/s", "velocity divergence (renormalised)");
+  scratch("x0", "m", "x at the start of the step");
+  scratch("y0", "m", "y at the start of the step");
+  scratch("u0", "m/s", "u at the start of the step");
+  scratch("v0", "m/s", "v at the start of the step");
+  scratch("d0", "m", "depth at the start of the step", 1);
   cold("dudt", "m/s^2", "acceleration x");
   cold("dvdt", "m/s^2", "acceleration y");
   cold("dddt", "m/s", "depth rate");
@@ -87,20 +89,20 @@ FieldRegistry make_registry() {
   cold("ny", "1", "dummy particles: wall normal y (into the water)");
   cold("no_slip", "1", "dummy particles: 1 for a no-slip wall");
   cold("corner", "1", "dummy particles: 1 behind two walls (a corner the water wraps around), held at rest");
-  cold("speed", "m/s", "|U|", 0, true);
+  scratch("speed", "m/s", "|U|", 0, true);  // refresh_output_fields, before each frame
   cold("parent", "1", "mirror ghosts: index of the fluid particle imaged");
   cold("image", "1", "mirror ghosts: 0 reflection in a line (edges, arcs' tangents), 1 point symmetry (corners)");
   cold("qx", "m", "mirror ghosts: midpoint of parent and image (on the mirror line, or the corner)");
   cold("qy", "m", "mirror ghosts: see qx");
   cold("wall_a", "m/s^2", "|acceleration| from repellent walls");
   cold("cell", "1", "area of the particle's power cell (geometry/power_cell.hpp) over its own area V, when last found; 0: none closed or depth_consistency off");
-  cold("cell_next", "1", "the same, found by this pass");
-  cold("shift_gx", "1/m", "particle shifting: the kernel sum's gradient grad C = sum_j V_j grad W_ij (own h), x (0: shifting off)");
-  cold("shift_gy", "1/m", "particle shifting: grad C, y");
-  cold("shift_gu", "1/(m s)", "particle shifting: grad C . grad u (renormalised), for the velocity's move with the particle");
-  cold("shift_gv", "1/(m s)", "particle shifting: grad C . grad v");
-  cold("shift_edge", "1", "particle shifting: shore as the last pass left it, read by the neighbours in the next");
-  cold("shift_weight", "1", "particle shifting: how much of the shift the particle takes (0 at an edge, at or within 2 h of a shore, across a bore)");
+  scratch("cell_next", "1", "the same, found by this pass");
+  scratch("shift_gx", "1/m", "particle shifting: the kernel sum's gradient grad C = sum_j V_j grad W_ij (own h), x (0: shifting off)");
+  scratch("shift_gy", "1/m", "particle shifting: grad C, y");
+  scratch("shift_gu", "1/(m s)", "particle shifting: grad C . grad u (renormalised), for the velocity's move with the particle");
+  scratch("shift_gv", "1/(m s)", "particle shifting: grad C . grad v");
+  scratch("shift_edge", "1", "particle shifting: shore as the last pass left it, read by the neighbours in the next");
+  scratch("shift_weight", "1", "particle shifting: how much of the shift the particle takes (0 at an edge, at or within 2 h of a shore, across a bore)");
   cold("fill_error", "1", "sum W V_j / sum W cell_j - 1 over the neighbours with a closed cell, times the rest switch and (1 - one_sided)");
   return r;
 }
@@ -320,9 +322,6 @@ RegionModel::RegionModel(std::vector<RegionSetup> regions, Solver2DConfig config
   f_.region = reg.require("region");
   f_.nud = reg.require("nud");
   f_.m = reg.require("m");
-  f_.Mxx = reg.require("Mxx");
-  f_.Mxy = reg.require("Mxy");
-  f_.Myy = reg.require("Myy");
   f_.div = reg.require("div");
   f_.x0 = reg.require("x0");
   f_.y0 = reg.require("y0");
@@ -441,7 +440,6 @@ void RegionModel::set_lattice_moments(std::size_t i) {
   // only fluid particles' is read (pass_repellent_walls), after their own moments pass.
   store_.data(f_.Axx)[i] = store_.data(f_.Ayy)[i] = 1 / lattice_inv_lbar_;
   store_.data(f_.Axy)[i] = 0;
-  store_.data(f_.Mxx)[i] = store_.data(f_.Myy)[i] = 1;
 }
 
 void RegionModel::place_particles(std::size_t r) {
@@ -997,7 +995,6 @@ void RegionModel::pass_kernel_moments() {
   const real *x = store_.data(f_.x), *y = store_.data(f_.y), *V = store_.data(f_.V), *h = store_.data(f_.h);
   const real *u = store_.data(f_.u), *v = store_.data(f_.v), *level = store_.data(f_.level), *d = store_.data(f_.d);
   const real *kind = store_.data(f_.kind), *region = store_.data(f_.region), *c = store_.data(f_.c);
-  real *Mxx = store_.data(f_.Mxx), *Mxy = store_.data(f_.Mxy), *Myy = store_.data(f_.Myy);
   real *inv_lbar = store_.data(f_.inv_lbar), *div = store_.data(f_.div), *gx = store_.data(f_.gx),
        *gy = store_.data(f_.gy), *one_sided = store_.data(f_.one_sided), *shore = store_.data(f_.shore),
        *phi = store_.data(f_.phi);
@@ -1078,9 +1075,8 @@ void RegionModel::pass_kernel_moments() {
       ixx = iyy = 1 / std::max(0.5 * trace, real(0.25));
       ixy = 0;
     }
-    Mxx[i] = ixx;
-    Mxy[i] = ixy;
-    Myy[i] = iyy;
+    // The inverse serves this particle's divergence, slopes and shift sums below; no later pass
+    // reads it, so it is not stored.
     const real gux = horizontal_sum(acc.gux), guy = horizontal_sum(acc.guy);
     const real gvx = horizontal_sum(acc.gvx), gvy = horizontal_sum(acc.gvy);
     div[i] = ixx * gux + ixy * (guy + gvx) + iyy * gvy;

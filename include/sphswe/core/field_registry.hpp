@@ -23,6 +23,11 @@ struct FieldInfo {
   FieldAccess access = FieldAccess::cold;
   real padding_value = 0;   ///< value of padding lanes and of newly added particles
   bool output = true;       ///< written to result.h5 / result.xdmf
+  /// Kept across a reordering. False for scratch that every pass reading it rewrites after the
+  /// neighbour update's sort (a step's start-of-step copies, one pass's sums for the next):
+  /// the store does not permute it, so after a reorder it holds stale values (NaN in builds
+  /// with SPHSWE_DEBUG_CHECKS, so that a read before the rewrite shows).
+  bool carried = true;
 };
 
 using FieldId = std::uint32_t;

@@ -9,12 +9,14 @@
 //   ids       : [ id0 id1 ... ]  stable 64-bit identities, never reused
 //
 // capacity() >= padded_size() = round_up_to_batch(size()) + simd_width, so a SIMD load that
-// starts at any index < size() stays inside the buffer. Lanes at index >= size() hold the
-// field's padding value (a sentinel: far-away position, zero mass).
+// starts at any index < size() stays inside the buffer. Lanes at index in [size(),
+// padded_size()) hold the field's padding value (a sentinel: far-away position, zero mass);
+// beyond that the capacity holds anything.
 //
 // The store owns the order of particles: the only ways to reorder are apply_permutation()
 // (used by the neighbour search's Morton sort) and remove_marked(), both of which move every
-// field and the ids together, so no field can be forgotten.
+// carried field (FieldInfo::carried, all but declared scratch) and the ids together, so no
+// field can be forgotten.
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -81,7 +83,7 @@ class ParticleStore {
     return arena.data() + static_cast<std::size_t>(slot_[field]) * capacity_;
   }
   void grow(std::size_t min_capacity);
-  void fill_padding(std::size_t from);
+  void fill_padding(std::size_t from, std::size_t to);  ///< every field at its padding value on [from, to)
   void rebuild_index_of() const;
 
   std::string set_name_;
@@ -89,6 +91,8 @@ class ParticleStore {
   std::vector<std::uint32_t> slot_;     ///< field -> slot within its arena
   std::vector<FieldAccess> arena_of_;   ///< field -> arena
   std::size_t hot_count_ = 0, cold_count_ = 0;
+  std::vector<std::uint32_t> carried_hot_, carried_cold_;  ///< the slots a reorder moves
+  std::vector<std::uint32_t> scratch_hot_slots_, scratch_cold_slots_;  ///< the others
   AlignedBuffer<real> hot_, cold_, scratch_hot_, scratch_cold_;  ///< scratch: permutation targets
   AlignedBuffer<ParticleId> ids_, scratch_ids_;
   std::vector<std::uint8_t> removal_mark_;

@@ -273,7 +273,7 @@ class RegionModel final : public sim::Model {
 
   struct Fields {
     FieldId x, y, h, V, d, u, v, level, c, P, phi, zb, Axx, Axy, Ayy, gx, gy, one_sided, shore, kind, region, nud;  // hot
-    FieldId m, inv_lbar, Mxx, Mxy, Myy, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, corner, speed;  // cold
+    FieldId m, inv_lbar, div, x0, y0, u0, v0, d0, dudt, dvdt, dddt, manning, nx, ny, no_slip, corner, speed;  // cold
     FieldId parent, image, qx, qy;  // cold: mirror ghosts
     FieldId wall_a;                 // cold: |acceleration| from repellent walls (its time-step limit)
     FieldId cell, cell_next, fill_error;  // cold: the depth's consistency with the arrangement
