@@ -1,8 +1,9 @@
 // Particle store: alignment, padding sentinels, append/remove without holes, permutation of
-// every field with the ids, id -> index.
+// every carried field with the ids (scratch left, NaN under debug checks), id -> index.
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <random>
@@ -112,4 +113,53 @@ TEST_CASE("append_copies duplicates every field with fresh ids") {
   CHECK(store.data(x)[5] == 12.0);
   CHECK(store.ids()[5] == 5);
   CHECK_THROWS_AS(store.append_copies(std::vector<ParticleIndex>{99}), std::out_of_range);
+}
+
+TEST_CASE("a reorder moves the carried fields and leaves scratch; padding and appends stay clean") {
+  FieldRegistry r = make_registry();
+  r.add({"x0", "m", "start-of-step copy (scratch)", FieldAccess::cold, 3, false, false});
+  r.add({"s", "1", "carried, hot", FieldAccess::hot, 5});
+  ParticleStore store("particles2d", std::move(r));
+  const FieldId x = store.registry().require("x"), zb = store.registry().require("zb");
+  const FieldId x0 = store.registry().require("x0"), s = store.registry().require("s");
+  store.append(100);
+  for (std::size_t k = 0; k < store.size(); ++k) {
+    store.data(x)[k] = static_cast<real>(k);
+    store.data(zb)[k] = -static_cast<real>(k);
+    store.data(s)[k] = 10.0 * static_cast<real>(k);
+    store.data(x0)[k] = 7;
+  }
+  for (std::size_t k = 0; k < store.size(); k += 4) store.mark_for_removal(k);  // 25 go
+  std::vector<ParticleIndex> order;
+  for (ParticleIndex k = 0; k < 100; ++k)
+    if (k % 4 != 0) order.push_back(k);
+  std::reverse(order.begin(), order.end());
+  store.apply_permutation(order);
+  REQUIRE(store.size() == 75);
+  for (std::size_t k = 0; k < store.size(); ++k) {
+    CHECK(store.data(x)[k] == static_cast<real>(order[k]));
+    CHECK(store.data(zb)[k] == -static_cast<real>(order[k]));
+    CHECK(store.data(s)[k] == 10.0 * static_cast<real>(order[k]));
+#ifdef SPHSWE_DEBUG_CHECKS
+    CHECK(std::isnan(store.data(x0)[k]));  // stale scratch shows
+#endif
+  }
+  for (std::size_t k = store.size(); k < store.padded_size(); ++k) {  // every field's padding lanes
+    CHECK(store.data(x)[k] == 1e30);
+    CHECK(store.data(zb)[k] == -7);
+    CHECK(store.data(x0)[k] == 3);
+    CHECK(store.data(s)[k] == 5);
+  }
+  // Particles appended after a reorder start at the padding value in every field, scratch too,
+  // and so do the lanes behind them (within the capacity: a growth would pad everything).
+  const std::size_t capacity = store.capacity();
+  const std::size_t first = store.append(20);
+  REQUIRE(store.capacity() == capacity);
+  for (std::size_t k = first; k < store.padded_size(); ++k) {
+    CHECK(store.data(x)[k] == 1e30);
+    CHECK(store.data(zb)[k] == -7);
+    CHECK(store.data(x0)[k] == 3);
+    CHECK(store.data(s)[k] == 5);
+  }
+  CHECK(store.data(s)[first - 1] == 10.0 * static_cast<real>(order[first - 1]));
 }
