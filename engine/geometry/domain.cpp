@@ -88,11 +88,17 @@ struct Domain::SideRaster {
     j = long(w);
     return true;
   }
-  std::uint8_t side_at(long i, long j) const noexcept {
+  // Cell (i, j)'s word in `packed` and its bit offset there.
+  std::size_t word_of(long i, long j, unsigned& shift) const noexcept {
     const auto ui = std::size_t(i), uj = std::size_t(j), t = std::size_t(tile);
     const std::size_t within = (uj % t) * t + ui % t;  // 0 .. 255: 32 cells a word
-    const std::uint64_t word = packed[((uj / t) * std::size_t(tiles_x) + ui / t) * 8 + within / 32];
-    return std::uint8_t((word >> (2 * (within % 32))) & 3u);
+    shift = unsigned(2 * (within % 32));
+    return ((uj / t) * std::size_t(tiles_x) + ui / t) * 8 + within / 32;
+  }
+  std::uint8_t side_at(long i, long j) const noexcept {
+    unsigned shift = 0;
+    const std::size_t word = word_of(i, j, shift);
+    return std::uint8_t((packed[word] >> shift) & 3u);
   }
   void pack() {
     inv_h = 1 / h;
@@ -101,9 +107,9 @@ struct Domain::SideRaster {
     packed.assign(std::size_t(tiles_x * tiles_y * 8), 0);  // outside = 0 pads the last tiles
     for (long j = 0; j < ny; ++j)
       for (long i = 0; i < nx; ++i) {
-        const long within = (j % tile) * tile + i % tile;
-        packed[std::size_t(((j / tile) * tiles_x + i / tile) * 8 + within / 32)] |=
-            std::uint64_t(side[std::size_t(j * nx + i)]) << (2 * (within % 32));
+        unsigned shift = 0;
+        const std::size_t word = word_of(i, j, shift);
+        packed[word] |= std::uint64_t(side[std::size_t(j * nx + i)]) << shift;
       }
     side.clear();
     side.shrink_to_fit();
