@@ -105,12 +105,15 @@ struct Domain::SideRaster {
     tiles_x = (nx + tile - 1) / tile;
     const long tiles_y = (ny + tile - 1) / tile;
     packed.assign(std::size_t(tiles_x * tiles_y * 8), 0);  // outside = 0 pads the last tiles
-    for (long j = 0; j < ny; ++j)
-      for (long i = 0; i < nx; ++i) {
-        unsigned shift = 0;
-        const std::size_t word = word_of(i, j, shift);
-        packed[word] |= std::uint64_t(side[std::size_t(j * nx + i)]) << shift;
-      }
+    // A row of tiles owns its words: rows in parallel.
+    tbb::parallel_for(tbb::blocked_range<long>(0, tiles_y), [&](const tbb::blocked_range<long>& rows) {
+      for (long j = rows.begin() * tile; j < std::min(ny, rows.end() * tile); ++j)
+        for (long i = 0; i < nx; ++i) {
+          unsigned shift = 0;
+          const std::size_t word = word_of(i, j, shift);
+          packed[word] |= std::uint64_t(side[std::size_t(j * nx + i)]) << shift;
+        }
+    });
     side.clear();
     side.shrink_to_fit();
   }
