@@ -1424,75 +1424,98 @@ void RegionModel::initialise() {
   compute_rates();
 }
 
+namespace {
+
+/// Manning's friction factor g n^2 |U| / d^(4/3) (the semi-implicit drag's rate), zero on a
+/// frictionless bed.
+inline real_batch manning_rate(const real_batch& g, const real_batch& n, const real_batch& u, const real_batch& v,
+                               const real_batch& d) noexcept {
+  const real_batch rate = g * n * n * xsimd::sqrt(u * u + v * v) / xsimd::pow(d, real_batch(4.0 / 3.0));
+  return select(n == real_batch(0), real_batch(0), rate);
+}
+
+/// Runs body(i) for the batches of `n` particles, in parallel. The lanes past n are padding,
+/// whose kind is a dummy's: a body that changes only water and buffer lanes writes them back
+/// as they were.
+template <class Body>
+inline void for_each_particle_batch(std::size_t n, Body&& body) {
+  const std::size_t batches = (n + simd_width - 1) / simd_width;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batches, 256), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t b = range.begin(); b != range.end(); ++b) body(b * simd_width);
+  });
+}
+
+}  // namespace
+
 void RegionModel::predict(real dt) {
-  const std::size_t n = store_.size();
-  const real half = 0.5 * dt, g = config_.gravity;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
-    real *x = store_.data(f_.x), *y = store_.data(f_.y), *u = store_.data(f_.u), *v = store_.data(f_.v);
-    real *d = store_.data(f_.d), *x0 = store_.data(f_.x0), *y0 = store_.data(f_.y0), *u0 = store_.data(f_.u0);
-    real *v0 = store_.data(f_.v0), *d0 = store_.data(f_.d0);
-    const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
-    const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (kind[i] == buffer_kind) {  // the boundary state holds; it only moves
-        x0[i] = x[i];
-        y0[i] = y[i];
-        x[i] += half * u[i];
-        y[i] += half * v[i];
-        continue;
-      }
-      if (kind[i] != fluid_kind) continue;
-      x0[i] = x[i];
-      y0[i] = y[i];
-      u0[i] = u[i];
-      v0[i] = v[i];
-      d0[i] = d[i];
-      x[i] += half * u0[i];
-      y[i] += half * v0[i];
-      // A frictionless bed skips the power (it was 5 % of a frictionless reach's step).
-      const real friction = n_manning[i] == 0 ? real(0) : g * n_manning[i] * n_manning[i] * planar_length(u0[i], v0[i]) / std::pow(d0[i], 4.0 / 3.0);
-      u[i] = (u0[i] + half * dudt[i]) / (1 + half * friction);
-      v[i] = (v0[i] + half * dvdt[i]) / (1 + half * friction);
-      if (!config_.depth_by_summation) d[i] = d0[i] * std::exp(half * dddt[i] / d0[i]);
-    }
+  // A batch of particles at a time: the friction's power and the depth's exponential, scalar,
+  // were most of the corrector's and the predictor's time (xsimd's pow is 6x faster a value and
+  // within 2 ulp of std::pow).
+  using T = real_batch;
+  const T half(0.5 * dt), g(config_.gravity);
+  const bool continuity = !config_.depth_by_summation;
+  real *x = store_.data(f_.x), *y = store_.data(f_.y), *u = store_.data(f_.u), *v = store_.data(f_.v);
+  real *d = store_.data(f_.d), *x0 = store_.data(f_.x0), *y0 = store_.data(f_.y0), *u0 = store_.data(f_.u0);
+  real *v0 = store_.data(f_.v0), *d0 = store_.data(f_.d0);
+  const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
+  const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
+  for_each_particle_batch(store_.size(), [&](std::size_t i) {
+    const T k = T::load_aligned(kind + i);
+    const auto fluid = k == T(fluid_kind), moving = fluid || k == T(buffer_kind);  // a buffer's state holds; it only moves
+    const T xs = T::load_aligned(x + i), ys = T::load_aligned(y + i), us = T::load_aligned(u + i), vs = T::load_aligned(v + i);
+    const T ds = T::load_aligned(d + i);
+    select(moving, xs, T::load_aligned(x0 + i)).store_aligned(x0 + i);
+    select(moving, ys, T::load_aligned(y0 + i)).store_aligned(y0 + i);
+    select(fluid, us, T::load_aligned(u0 + i)).store_aligned(u0 + i);
+    select(fluid, vs, T::load_aligned(v0 + i)).store_aligned(v0 + i);
+    select(fluid, ds, T::load_aligned(d0 + i)).store_aligned(d0 + i);
+    select(moving, xs + half * us, xs).store_aligned(x + i);
+    select(moving, ys + half * vs, ys).store_aligned(y + i);
+    const T friction = manning_rate(g, T::load_aligned(n_manning + i), us, vs, ds);
+    select(fluid, (us + half * T::load_aligned(dudt + i)) / (1 + half * friction), us).store_aligned(u + i);
+    select(fluid, (vs + half * T::load_aligned(dvdt + i)) / (1 + half * friction), vs).store_aligned(v + i);
+    if (continuity) select(fluid, ds * xsimd::exp(half * T::load_aligned(dddt + i) / ds), ds).store_aligned(d + i);
   });
   reflect_at_walls();
   shift_sums_due_ = true;
 }
 
 void RegionModel::correct(real dt) {
-  const std::size_t n = store_.size();
-  const real g = config_.gravity;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
-    real *x = store_.data(f_.x), *y = store_.data(f_.y), *u = store_.data(f_.u), *v = store_.data(f_.v);
-    real* d = store_.data(f_.d);
-    const real *x0 = store_.data(f_.x0), *y0 = store_.data(f_.y0), *u0 = store_.data(f_.u0), *v0 = store_.data(f_.v0);
-    const real* d0 = store_.data(f_.d0);
-    const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
-    const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (kind[i] == buffer_kind) {
-        x[i] = x0[i] + dt * u[i];
-        y[i] = y0[i] + dt * v[i];
-        continue;
-      }
-      if (kind[i] != fluid_kind) continue;
-      // Friction with the mid-step speed and depth; position Verlet drift (as in 1D).
-      const real friction = n_manning[i] == 0 ? real(0) : g * n_manning[i] * n_manning[i] * planar_length(u[i], v[i]) / std::pow(d[i], 4.0 / 3.0);
-      u[i] = (u0[i] + dt * dudt[i]) / (1 + dt * friction);
-      v[i] = (v0[i] + dt * dvdt[i]) / (1 + dt * friction);
-      x[i] = x0[i] + 0.5 * dt * (u0[i] + u[i]);
-      y[i] = y0[i] + 0.5 * dt * (v0[i] + v[i]);
-      // The step was sized so the depth shrinks by at most half at the start-of-step rate
-      // (stable_dt); the mid-step rate of a thin particle among scattering neighbours can be
-      // many times that, and the exponential would take it to nothing in one step (then its
-      // volume m / d explodes and splitting cascades: cases/isolated_building/README.md). Hold
-      // it to the same half; the next step is sized on the new rate. Growth is held to twofold
-      // a step, but the step is not sized for it: a film split off against a wall, squeezed
-      // between the oncoming water and the dummies' mirrored velocity, grew to 3e21 m and
-      // collapsed the step (isolated_building); sizing the step on growth as well resolves such a
-      // runaway instead of checking it (Thacker at 0.01 m then blew up to 3e12 m).
-      if (!config_.depth_by_summation) d[i] = d0[i] * std::exp(std::clamp(dt * dddt[i] / d[i], -std::numbers::ln2, std::numbers::ln2));
+  using T = real_batch;
+  const T step(dt), g(config_.gravity), ln2(std::numbers::ln2);
+  const bool continuity = !config_.depth_by_summation;
+  real *x = store_.data(f_.x), *y = store_.data(f_.y), *u = store_.data(f_.u), *v = store_.data(f_.v);
+  real* d = store_.data(f_.d);
+  const real *x0 = store_.data(f_.x0), *y0 = store_.data(f_.y0), *u0 = store_.data(f_.u0), *v0 = store_.data(f_.v0);
+  const real* d0 = store_.data(f_.d0);
+  const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
+  const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
+  for_each_particle_batch(store_.size(), [&](std::size_t i) {
+    const T k = T::load_aligned(kind + i);
+    const auto fluid = k == T(fluid_kind), buffer = k == T(buffer_kind);
+    const T xs = T::load_aligned(x + i), ys = T::load_aligned(y + i), us = T::load_aligned(u + i), vs = T::load_aligned(v + i);
+    const T ds = T::load_aligned(d + i), xs0 = T::load_aligned(x0 + i), ys0 = T::load_aligned(y0 + i);
+    const T us0 = T::load_aligned(u0 + i), vs0 = T::load_aligned(v0 + i);
+    // Friction with the mid-step speed and depth; position Verlet drift (as in 1D).
+    const T friction = manning_rate(g, T::load_aligned(n_manning + i), us, vs, ds);
+    const T u_new = (us0 + step * T::load_aligned(dudt + i)) / (1 + step * friction);
+    const T v_new = (vs0 + step * T::load_aligned(dvdt + i)) / (1 + step * friction);
+    select(fluid, u_new, us).store_aligned(u + i);
+    select(fluid, v_new, vs).store_aligned(v + i);
+    select(fluid, xs0 + T(0.5) * step * (us0 + u_new), select(buffer, xs0 + step * us, xs)).store_aligned(x + i);
+    select(fluid, ys0 + T(0.5) * step * (vs0 + v_new), select(buffer, ys0 + step * vs, ys)).store_aligned(y + i);
+    // The step was sized so the depth shrinks by at most half at the start-of-step rate
+    // (stable_dt); the mid-step rate of a thin particle among scattering neighbours can be
+    // many times that, and the exponential would take it to nothing in one step (then its
+    // volume m / d explodes and splitting cascades: cases/isolated_building/README.md). Hold
+    // it to the same half; the next step is sized on the new rate. Growth is held to twofold
+    // a step, but the step is not sized for it: a film split off against a wall, squeezed
+    // between the oncoming water and the dummies' mirrored velocity, grew to 3e21 m and
+    // collapsed the step (isolated_building); sizing the step on growth as well resolves such a
+    // runaway instead of checking it (Thacker at 0.01 m then blew up to 3e12 m).
+    if (continuity) {
+      const T growth = xsimd::exp(xsimd::clip(step * T::load_aligned(dddt + i) / ds, -ln2, ln2));
+      select(fluid, T::load_aligned(d0 + i) * growth, ds).store_aligned(d + i);
     }
   });
   if (config_.shifting > 0) shift_particles(dt);
