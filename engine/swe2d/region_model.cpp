@@ -1218,20 +1218,49 @@ real RegionModel::power_cell_area(std::size_t i, std::span<CellGenerator> genera
   return cell.closed() ? cell.area() : 0;
 }
 
+namespace {
+
+/// Manning's friction factor g n^2 |U| / d^(4/3) (the semi-implicit drag's rate), zero on a
+/// frictionless bed.
+inline real_batch manning_rate(const real_batch& g, const real_batch& n, const real_batch& u, const real_batch& v,
+                               const real_batch& d) noexcept {
+  const real_batch rate = g * n * n * xsimd::sqrt(u * u + v * v) / xsimd::pow(d, real_batch(4.0 / 3.0));
+  return select(n == real_batch(0), real_batch(0), rate);
+}
+
+/// Runs body(i) for the batches of `n` particles, in parallel. The lanes past n are padding,
+/// whose kind is a dummy's: a body that changes only water and buffer lanes writes them back
+/// as they were.
+template <class Body>
+inline void for_each_particle_batch(std::size_t n, Body&& body) {
+  const std::size_t batches = (n + simd_width - 1) / simd_width;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batches, 256), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t b = range.begin(); b != range.end(); ++b) body(b * simd_width);
+  });
+}
+
+}  // namespace
+
 void RegionModel::set_eddy_viscosity() {
   // nu_t d for every particle that is some fluid particle's neighbour (fluid, buffers, dummy and
-  // mirror particles: their depth and mirrored velocity are set), from its own state.
-  const real sqrt_g = std::sqrt(config_.gravity);
+  // mirror particles: their depth and mirrored velocity are set), from its own state. A batch at
+  // a time (the depth's power, scalar, was most of this loop); lanes past the store are not
+  // written, padding keeps nu_t d = 0.
+  using T = real_batch;
+  const T sqrt_g(std::sqrt(config_.gravity)), nu(config_.eddy_viscosity), elder(config_.elder_coefficient);
   const std::size_t n = store_.size();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
-    const real *d = store_.data(f_.d), *u = store_.data(f_.u), *v = store_.data(f_.v);
-    real* nud = store_.data(f_.nud);
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const real depth = std::max(d[i], real(0));
-      const real shear_velocity =
-          sqrt_g * regions_[region_of(i)].manning * planar_length(u[i], v[i]) / std::pow(std::max(depth, real(1e-12)), 1.0 / 6.0);
-      nud[i] = (config_.eddy_viscosity + config_.elder_coefficient * shear_velocity * depth) * depth;
-    }
+  const real *d = store_.data(f_.d), *u = store_.data(f_.u), *v = store_.data(f_.v);
+  real* nud = store_.data(f_.nud);
+  for_each_particle_batch(n, [&](std::size_t i) {
+    const std::size_t lanes = std::min(simd_width, n - i);
+    alignas(64) real manning[simd_width] = {};
+    for (std::size_t l = 0; l < lanes; ++l) manning[l] = regions_[region_of(i + l)].manning;
+    const T depth = xsimd::max(T::load_aligned(d + i), T(0)), us = T::load_aligned(u + i), vs = T::load_aligned(v + i);
+    const T shear_velocity = sqrt_g * T::load_aligned(manning) * xsimd::sqrt(us * us + vs * vs) /
+                             xsimd::pow(xsimd::max(depth, T(1e-12)), T(1.0 / 6.0));
+    alignas(64) real out[simd_width];
+    ((nu + elder * shear_velocity * depth) * depth).store_aligned(out);
+    std::copy_n(out, lanes, nud + i);
   });
 }
 
@@ -1423,29 +1452,6 @@ void RegionModel::initialise() {
   }
   compute_rates();
 }
-
-namespace {
-
-/// Manning's friction factor g n^2 |U| / d^(4/3) (the semi-implicit drag's rate), zero on a
-/// frictionless bed.
-inline real_batch manning_rate(const real_batch& g, const real_batch& n, const real_batch& u, const real_batch& v,
-                               const real_batch& d) noexcept {
-  const real_batch rate = g * n * n * xsimd::sqrt(u * u + v * v) / xsimd::pow(d, real_batch(4.0 / 3.0));
-  return select(n == real_batch(0), real_batch(0), rate);
-}
-
-/// Runs body(i) for the batches of `n` particles, in parallel. The lanes past n are padding,
-/// whose kind is a dummy's: a body that changes only water and buffer lanes writes them back
-/// as they were.
-template <class Body>
-inline void for_each_particle_batch(std::size_t n, Body&& body) {
-  const std::size_t batches = (n + simd_width - 1) / simd_width;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batches, 256), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t b = range.begin(); b != range.end(); ++b) body(b * simd_width);
-  });
-}
-
-}  // namespace
 
 void RegionModel::predict(real dt) {
   // A batch of particles at a time: the friction's power and the depth's exponential, scalar,
