@@ -948,27 +948,40 @@ void ReachModel::initialise() {
   compute_rates();
 }
 
+namespace {
+
+/// Manning's friction factor g n^2 |u| / R^(4/3) (the semi-implicit drag's rate), zero on a
+/// frictionless bed.
+inline real_batch manning_rate(const real_batch& g, const real_batch& n, const real_batch& u, const real_batch& radius) noexcept {
+  const real_batch rate = g * n * n * xsimd::abs(u) / xsimd::pow(xsimd::max(radius, real_batch(1e-12)), real_batch(4.0 / 3.0));
+  return select(n == real_batch(0), real_batch(0), rate);
+}
+
+}  // namespace
+
 void ReachModel::predict(real dt) {
+  // A batch of particles at a time (the friction's power, scalar, was 5.6 % of a reach's
+  // profile; xsimd's pow is within 2 ulp of std::pow). Lanes past the store are not written.
+  using T = real_batch;
   const std::size_t n = store_.size();
-  const real half = 0.5 * dt;
+  const T half(0.5 * dt), g(config_.gravity);
+  const bool continuity = !config_.depth_by_summation;
   real *sg = store_.data(f_.sg), *u = store_.data(f_.u), *A = store_.data(f_.A);
   real *sg0 = store_.data(f_.sg0), *u0 = store_.data(f_.u0), *A0 = store_.data(f_.A0);
   const real *dudt = store_.data(f_.dudt), *dAdt = store_.data(f_.dAdt);
   const real *n_manning = store_.data(f_.manning), *radius = store_.data(f_.radius);
   const real* role = store_.data(f_.role);
-  const real g = config_.gravity;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      sg0[i] = sg[i];
-      u0[i] = u[i];
-      A0[i] = A[i];
-      sg[i] = sg0[i] + half * u0[i];
-      if (role[i] != 0) continue;  // buffer: the boundary state holds, it only moves
-      // A frictionless bed skips the power (it was 5 % of a frictionless reach's step).
-      const real friction = n_manning[i] == 0 ? real(0) : g * n_manning[i] * n_manning[i] * std::abs(u0[i]) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
-      u[i] = (u0[i] + half * dudt[i]) / (1 + half * friction);
-      if (!config_.depth_by_summation) A[i] = A0[i] * std::exp(half * dAdt[i] / A0[i]);
-    }
+  parallel_for_batches(n, [&](std::size_t i) {
+    const auto valid = lanes_before<T>(i, n);
+    const auto water = valid && T::load_aligned(role + i) == T(0);  // a buffer's state holds; it only moves
+    const T sgs = T::load_aligned(sg + i), us = T::load_aligned(u + i), As = T::load_aligned(A + i);
+    select(valid, sgs, T::load_aligned(sg0 + i)).store_aligned(sg0 + i);
+    select(valid, us, T::load_aligned(u0 + i)).store_aligned(u0 + i);
+    select(valid, As, T::load_aligned(A0 + i)).store_aligned(A0 + i);
+    select(valid, sgs + half * us, sgs).store_aligned(sg + i);
+    const T friction = manning_rate(g, T::load_aligned(n_manning + i), us, T::load_aligned(radius + i));
+    select(water, (us + half * T::load_aligned(dudt + i)) / (1 + half * friction), us).store_aligned(u + i);
+    if (continuity) select(water, As * xsimd::exp(half * T::load_aligned(dAdt + i) / As), As).store_aligned(A + i);
   });
   reflect_at_walls();
 }
@@ -977,25 +990,26 @@ void ReachModel::correct(real dt) {
   // Positions with the mean of the old and new velocity: with the half-step predictor this is
   // position Verlet (drift-kick-drift), symplectic and stable for oscillations with
   // omega dt < 2, where the explicit midpoint rule amplifies every undamped mode.
+  using T = real_batch;
   const std::size_t n = store_.size();
+  const T step(dt), g(config_.gravity);
+  const bool continuity = !config_.depth_by_summation;
   real *sg = store_.data(f_.sg), *u = store_.data(f_.u), *A = store_.data(f_.A);
   const real *sg0 = store_.data(f_.sg0), *u0 = store_.data(f_.u0), *A0 = store_.data(f_.A0);
   const real *dudt = store_.data(f_.dudt), *dAdt = store_.data(f_.dAdt);
   const real *n_manning = store_.data(f_.manning), *radius = store_.data(f_.radius);
   const real* role = store_.data(f_.role);
-  const real g = config_.gravity;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 2048), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (role[i] != 0) {  // buffer: the boundary state holds, it only moves
-        sg[i] = sg0[i] + dt * u0[i];
-        continue;
-      }
-      const real u_half = u[i];
-      const real friction = n_manning[i] == 0 ? real(0) : g * n_manning[i] * n_manning[i] * std::abs(u_half) / std::pow(std::max(radius[i], real(1e-12)), 4.0 / 3.0);
-      u[i] = (u0[i] + dt * dudt[i]) / (1 + dt * friction);
-      sg[i] = sg0[i] + 0.5 * dt * (u0[i] + u[i]);
-      if (!config_.depth_by_summation) A[i] = A0[i] * std::exp(dt * dAdt[i] / A[i]);
-    }
+  parallel_for_batches(n, [&](std::size_t i) {
+    const auto valid = lanes_before<T>(i, n);
+    const auto water = valid && T::load_aligned(role + i) == T(0);
+    const T sgs = T::load_aligned(sg + i), u_half = T::load_aligned(u + i), As = T::load_aligned(A + i);
+    const T sgs0 = T::load_aligned(sg0 + i), us0 = T::load_aligned(u0 + i);
+    const T friction = manning_rate(g, T::load_aligned(n_manning + i), u_half, T::load_aligned(radius + i));
+    const T u_new = (us0 + step * T::load_aligned(dudt + i)) / (1 + step * friction);
+    select(water, u_new, u_half).store_aligned(u + i);
+    // A buffer moves with its held velocity.
+    select(water, sgs0 + T(0.5) * step * (us0 + u_new), select(valid, sgs0 + step * us0, sgs)).store_aligned(sg + i);
+    if (continuity) select(water, T::load_aligned(A0 + i) * xsimd::exp(step * T::load_aligned(dAdt + i) / As), As).store_aligned(A + i);
   });
   reflect_at_walls();
 }

@@ -1228,17 +1228,6 @@ inline real_batch manning_rate(const real_batch& g, const real_batch& n, const r
   return select(n == real_batch(0), real_batch(0), rate);
 }
 
-/// Runs body(i) for the batches of `n` particles, in parallel. The lanes past n are padding,
-/// whose kind is a dummy's: a body that changes only water and buffer lanes writes them back
-/// as they were.
-template <class Body>
-inline void for_each_particle_batch(std::size_t n, Body&& body) {
-  const std::size_t batches = (n + simd_width - 1) / simd_width;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batches, 256), [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t b = range.begin(); b != range.end(); ++b) body(b * simd_width);
-  });
-}
-
 }  // namespace
 
 void RegionModel::set_eddy_viscosity() {
@@ -1251,7 +1240,7 @@ void RegionModel::set_eddy_viscosity() {
   const std::size_t n = store_.size();
   const real *d = store_.data(f_.d), *u = store_.data(f_.u), *v = store_.data(f_.v);
   real* nud = store_.data(f_.nud);
-  for_each_particle_batch(n, [&](std::size_t i) {
+  parallel_for_batches(n, [&](std::size_t i) {
     const std::size_t lanes = std::min(simd_width, n - i);
     alignas(64) real manning[simd_width] = {};
     for (std::size_t l = 0; l < lanes; ++l) manning[l] = regions_[region_of(i + l)].manning;
@@ -1457,6 +1446,7 @@ void RegionModel::predict(real dt) {
   // A batch of particles at a time: the friction's power and the depth's exponential, scalar,
   // were most of the corrector's and the predictor's time (xsimd's pow is 6x faster a value and
   // within 2 ulp of std::pow).
+  // The lanes past the store are padding, whose kind is a dummy's: they are written back as they were.
   using T = real_batch;
   const T half(0.5 * dt), g(config_.gravity);
   const bool continuity = !config_.depth_by_summation;
@@ -1465,7 +1455,7 @@ void RegionModel::predict(real dt) {
   real *v0 = store_.data(f_.v0), *d0 = store_.data(f_.d0);
   const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
   const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
-  for_each_particle_batch(store_.size(), [&](std::size_t i) {
+  parallel_for_batches(store_.size(), [&](std::size_t i) {
     const T k = T::load_aligned(kind + i);
     const auto fluid = k == T(fluid_kind), moving = fluid || k == T(buffer_kind);  // a buffer's state holds; it only moves
     const T xs = T::load_aligned(x + i), ys = T::load_aligned(y + i), us = T::load_aligned(u + i), vs = T::load_aligned(v + i);
@@ -1496,7 +1486,7 @@ void RegionModel::correct(real dt) {
   const real* d0 = store_.data(f_.d0);
   const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
   const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
-  for_each_particle_batch(store_.size(), [&](std::size_t i) {
+  parallel_for_batches(store_.size(), [&](std::size_t i) {
     const T k = T::load_aligned(kind + i);
     const auto fluid = k == T(fluid_kind), buffer = k == T(buffer_kind);
     const T xs = T::load_aligned(x + i), ys = T::load_aligned(y + i), us = T::load_aligned(u + i), vs = T::load_aligned(v + i);

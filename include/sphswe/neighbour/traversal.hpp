@@ -105,6 +105,18 @@ inline void parallel_for_particles(const CellGrid& grid, ParticleBody&& particle
       grain);
 }
 
+/// Runs body(i0) for every batch of particles [i0, i0 + simd_width) up to `n`, in parallel: the
+/// per-particle updates (predictor, corrector) a batch at a time. The last batch reaches into
+/// the store's padding (ParticleStore::padded_size): the body masks what it writes
+/// (lanes_before<real_batch>(i0, n)) or leaves padding lanes as it found them.
+template <class Body>
+inline void parallel_for_batches(std::size_t n, Body&& body) {
+  const std::size_t batches = (n + real_batch::size - 1) / real_batch::size;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batches, 256), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t b = range.begin(); b != range.end(); ++b) body(b * real_batch::size);
+  });
+}
+
 // ---- 1D: vectorised over particles ----------------------------------------------------------
 // In 1D the sorted order is the order along the axis, so the j-th neighbour of particle i sits
 // at about i + k for the same few offsets k whichever i it is. A reach's pair passes therefore
