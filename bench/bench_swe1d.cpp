@@ -1,5 +1,7 @@
 // A full 1D step (neighbour update, predictor, rates, corrector, rates) on a closed
 // rectangular reach carrying a dam-break wave, N = 1e3 .. 1e6 particles, on 1 and 2 threads.
+// BM_step_1d_manning: the same reach with Manning n = 0.03, as rivers have, so the friction's
+// power in the predictor and corrector is timed too (BM_step_1d's bed is frictionless).
 // Counter: particle-steps/s (and ns per particle-step).
 #include <benchmark/benchmark.h>
 
@@ -14,7 +16,7 @@ using namespace sphswe;
 
 namespace {
 
-std::unique_ptr<swe1d::ReachModel> make_reach(std::size_t particles) {
+std::unique_ptr<swe1d::ReachModel> make_reach(std::size_t particles, real manning = 0) {
   const real spacing = 0.5;
   const real length = spacing * static_cast<real>(particles);
   std::vector<swe1d::StationSeries::Station> stations{{0.0, swe1d::CrossSection::rectangular(1.0), 0.0}};
@@ -23,6 +25,7 @@ std::unique_ptr<swe1d::ReachModel> make_reach(std::size_t particles) {
   swe1d::ReachSetup setup;
   setup.reach = reach;
   setup.spacing = spacing;
+  setup.manning = manning;
   setup.equal_mass = false;  // uniform spacing: exactly `particles` particles
   swe1d::InitialPiece deep, shallow;
   deep.from = 0;
@@ -37,7 +40,7 @@ std::unique_ptr<swe1d::ReachModel> make_reach(std::size_t particles) {
 
 }  // namespace
 
-static void BM_step_1d(benchmark::State& state) {
+static void step_1d(benchmark::State& state, real manning) {
   const auto particles = static_cast<std::size_t>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
@@ -46,7 +49,7 @@ static void BM_step_1d(benchmark::State& state) {
   // restart the figure depended on how many iterations the benchmark chose to run.
   constexpr int steps_per_start = 200;
   auto start = [&] {
-    auto fresh = make_reach(particles);
+    auto fresh = make_reach(particles, manning);
     fresh->initialise();
     for (int k = 0; k < 5; ++k) fresh->step(fresh->stable_dt(0.8));
     return fresh;
@@ -71,8 +74,17 @@ static void BM_step_1d(benchmark::State& state) {
   state.counters["threads"] = threads;
   bench::add_arch_label(state);
 }
+
+static void BM_step_1d(benchmark::State& state) { step_1d(state, 0); }
+static void BM_step_1d_manning(benchmark::State& state) { step_1d(state, 0.03); }
 BENCHMARK(BM_step_1d)
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}})
+    ->ArgNames({"particles", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+BENCHMARK(BM_step_1d_manning)
+    ->ArgsProduct({{1000, 10000, 100000}, {1, 2}})
     ->ArgNames({"particles", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
