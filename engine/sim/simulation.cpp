@@ -706,6 +706,14 @@ RunSummary Simulation::run(const RunOptions& options) {
   std::filesystem::create_directories(out_dir / "probes");
   // A summary from an earlier run must not stand for this one until it succeeds.
   std::filesystem::remove(out_dir / "summary.json");
+  // Nor the probe files of an earlier run that this one does not write (another case, a gauge
+  // since removed): they would read as this run's. Other files in the folder are left alone.
+  for (const auto& entry : std::filesystem::directory_iterator(out_dir / "probes")) {
+    const std::string name = entry.path().filename().string();
+    const bool probe_file = entry.is_regular_file() && entry.path().extension() == ".csv" &&
+                            (name.starts_with("gauge_") || name.starts_with("profile_") || name.starts_with("boundary_"));
+    if (probe_file) std::filesystem::remove(entry.path());
+  }
 
   std::vector<const Model*> model_view;
   std::size_t particles_1d = 0, particles_2d = 0;

@@ -1446,8 +1446,8 @@ void RegionModel::predict(real dt) {
   // A batch of particles at a time: the friction's power and the depth's exponential, scalar,
   // were most of the corrector's and the predictor's time (xsimd's pow is 6x faster a value and
   // within 2 ulp of std::pow).
-  // The lanes past the store are padding, whose kind is a dummy's: they are written back as they were.
   using T = real_batch;
+  const std::size_t n = store_.size();
   const T half(0.5 * dt), g(config_.gravity);
   const bool continuity = !config_.depth_by_summation;
   real *x = store_.data(f_.x), *y = store_.data(f_.y), *u = store_.data(f_.u), *v = store_.data(f_.v);
@@ -1455,9 +1455,10 @@ void RegionModel::predict(real dt) {
   real *v0 = store_.data(f_.v0), *d0 = store_.data(f_.d0);
   const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
   const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
-  parallel_for_batches(store_.size(), [&](std::size_t i) {
+  parallel_for_batches(n, [&](std::size_t i) {
     const T k = T::load_aligned(kind + i);
-    const auto fluid = k == T(fluid_kind), moving = fluid || k == T(buffer_kind);  // a buffer's state holds; it only moves
+    const auto valid = lanes_before<T>(i, n);  // the lanes past the store are padding: not written
+    const auto fluid = valid && k == T(fluid_kind), moving = fluid || (valid && k == T(buffer_kind));  // a buffer's state holds; it only moves
     const T xs = T::load_aligned(x + i), ys = T::load_aligned(y + i), us = T::load_aligned(u + i), vs = T::load_aligned(v + i);
     const T ds = T::load_aligned(d + i);
     select(moving, xs, T::load_aligned(x0 + i)).store_aligned(x0 + i);
@@ -1478,6 +1479,7 @@ void RegionModel::predict(real dt) {
 
 void RegionModel::correct(real dt) {
   using T = real_batch;
+  const std::size_t n = store_.size();
   const T step(dt), g(config_.gravity), ln2(std::numbers::ln2);
   const bool continuity = !config_.depth_by_summation;
   real *x = store_.data(f_.x), *y = store_.data(f_.y), *u = store_.data(f_.u), *v = store_.data(f_.v);
@@ -1486,9 +1488,10 @@ void RegionModel::correct(real dt) {
   const real* d0 = store_.data(f_.d0);
   const real *dudt = store_.data(f_.dudt), *dvdt = store_.data(f_.dvdt), *dddt = store_.data(f_.dddt);
   const real *n_manning = store_.data(f_.manning), *kind = store_.data(f_.kind);
-  parallel_for_batches(store_.size(), [&](std::size_t i) {
+  parallel_for_batches(n, [&](std::size_t i) {
     const T k = T::load_aligned(kind + i);
-    const auto fluid = k == T(fluid_kind), buffer = k == T(buffer_kind);
+    const auto valid = lanes_before<T>(i, n);
+    const auto fluid = valid && k == T(fluid_kind), buffer = valid && k == T(buffer_kind);
     const T xs = T::load_aligned(x + i), ys = T::load_aligned(y + i), us = T::load_aligned(u + i), vs = T::load_aligned(v + i);
     const T ds = T::load_aligned(d + i), xs0 = T::load_aligned(x0 + i), ys0 = T::load_aligned(y0 + i);
     const T us0 = T::load_aligned(u0 + i), vs0 = T::load_aligned(v0 + i);

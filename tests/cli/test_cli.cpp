@@ -597,4 +597,26 @@ TEST_CASE("a stale summary.json is removed when a later run into the same folder
   }
 }
 
+TEST_CASE("a later run into the same folder leaves no probe file of the run before that it does not write") {
+  require_cli();
+  Sandbox box;
+  const fs::path out = box.path("result");
+  const Result first = box.run({"run", box.write_case(base_case).string(), "--quiet", "--out", out.string()});
+  show("first run", first);
+  REQUIRE(first.exit_code == exit_ok);
+  REQUIRE(fs::exists(out / "probes" / "gauge_dam.csv"));
+  write_text(out / "probes" / "notes.txt", "the user's own file");
+  // The same case without its gauge.
+  const std::string without_gauge = std::regex_replace(base_case, std::regex("\\[\\[gauge\\]\\][^\\[]*"), "");
+  REQUIRE(without_gauge.find("[[gauge]]") == std::string::npos);
+  const Result second = box.run({"run", box.write_case(without_gauge).string(), "--quiet", "--out", out.string()});
+  show("second run", second);
+  REQUIRE(second.exit_code == exit_ok);
+  CHECK_FALSE(fs::exists(out / "probes" / "gauge_dam.csv"));
+  bool profile = false;
+  for (const auto& entry : fs::directory_iterator(out / "probes")) profile |= entry.path().filename().string().starts_with("profile_centreline");
+  CHECK(profile);
+  CHECK(fs::exists(out / "probes" / "notes.txt"));
+}
+
 }  // TEST_SUITE
