@@ -31,35 +31,44 @@ Domain bend_domain() {
                         {{1, {0, 0}, true}, {5, {0, 0}, false}}));
 }
 
+constexpr real bend_dx = 0.025;
+
+/// The bend's water particles: its lattice at bend_dx, jittered by 0.2 dx (fixed seed).
+std::vector<Point> bend_points(const Domain& domain, std::mt19937_64& rng) {
+  std::vector<Point> points = domain.lattice_points(bend_dx, {0, 0});
+  std::uniform_real_distribution<real> jitter(-0.2 * bend_dx, 0.2 * bend_dx);
+  for (Point& p : points) p = {p[0] + jitter(rng), p[1] + jitter(rng)};
+  return points;
+}
+
+void set_query_counters(benchmark::State& state, std::size_t points, std::size_t inside) {
+  state.counters["particles"] = double(points);
+  state.counters["inside"] = double(inside);
+  state.counters["ns/particle"] = bench::ns_per_item(points);
+  state.counters["particles/s"] = benchmark::Counter(double(points) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 static void BM_domain_contains(benchmark::State& state) {
   const Domain domain = bend_domain();
-  const real dx = 0.025;
-  std::vector<Point> points = domain.lattice_points(dx, {0, 0});
   std::mt19937_64 rng(1);
-  std::uniform_real_distribution<real> jitter(-0.2 * dx, 0.2 * dx);
-  for (Point& p : points) p = {p[0] + jitter(rng), p[1] + jitter(rng)};
+  const std::vector<Point> points = bend_points(domain, rng);
   std::size_t inside = 0;
   for (auto _ : state) {
     inside = 0;
     for (const Point& p : points) inside += domain.contains(p);
     benchmark::DoNotOptimize(inside);
   }
-  state.counters["particles"] = double(points.size());
-  state.counters["inside"] = double(inside);
-  state.counters["ns/particle"] = bench::ns_per_item(points.size());
-  state.counters["particles/s"] = benchmark::Counter(double(points.size()) * state.iterations(), benchmark::Counter::kIsRate);
+  set_query_counters(state, points.size(), inside);
 }
 BENCHMARK(BM_domain_contains)->Unit(benchmark::kMillisecond);
 
 static void BM_domain_contains_in_step(benchmark::State& state) {
   const Domain domain = bend_domain();
-  const real dx = 0.025, cell = 2.75 * 1.3 * dx;
-  std::vector<Point> points = domain.lattice_points(dx, {0, 0});
+  const real cell = 2.75 * 1.3 * bend_dx;
   std::mt19937_64 rng(1);
-  std::uniform_real_distribution<real> jitter(-0.2 * dx, 0.2 * dx);
-  for (Point& p : points) p = {p[0] + jitter(rng), p[1] + jitter(rng)};
+  std::vector<Point> points = bend_points(domain, rng);
   const auto key = [&](const Point& p) {
     return morton_encode(std::uint32_t((p[0] + 10) / cell), std::uint32_t((p[1] + 10) / cell));
   };
@@ -78,10 +87,7 @@ static void BM_domain_contains_in_step(benchmark::State& state) {
     benchmark::DoNotOptimize(inside);
   }
   benchmark::DoNotOptimize(sink);
-  state.counters["particles"] = double(points.size());
-  state.counters["inside"] = double(inside);
-  state.counters["ns/particle"] = bench::ns_per_item(points.size());
-  state.counters["particles/s"] = benchmark::Counter(double(points.size()) * state.iterations(), benchmark::Counter::kIsRate);
+  set_query_counters(state, points.size(), inside);
 }
 BENCHMARK(BM_domain_contains_in_step)->Unit(benchmark::kMillisecond);
 

@@ -17,7 +17,7 @@ ParticleStore::ParticleStore(std::string set_name, FieldRegistry registry)
     const bool hot = info.access == FieldAccess::hot;
     const auto slot = static_cast<std::uint32_t>(hot ? hot_count_++ : cold_count_++);
     slot_.push_back(slot);
-    (info.carried ? (hot ? carried_hot_ : carried_cold_) : (hot ? scratch_hot_slots_ : scratch_cold_slots_)).push_back(slot);
+    (info.carried ? (hot ? carried_hot_ : carried_cold_) : (hot ? uncarried_hot_ : uncarried_cold_)).push_back(slot);
   }
   grow(simd_width);
 }
@@ -121,8 +121,8 @@ void ParticleStore::apply_permutation(std::span<const ParticleIndex> new_to_old)
   };
   // The fields are independent: tasks of whole fields (a 2D store holds some sixty), each task
   // at least some 16k values, so a small store (a reach of a few hundred particles) stays serial.
-  // Scratch fields are not moved (FieldInfo::carried): after the swap they hold what the
-  // scratch arena held.
+  // Uncarried fields (FieldInfo::carried = false) are not moved: after the swap they hold what
+  // the target arena held.
   const std::size_t fields_per_task = std::max<std::size_t>(1, (std::size_t{1} << 14) / std::max<std::size_t>(new_size, 1));
   auto permute_arena = [&](AlignedBuffer<real>& arena, AlignedBuffer<real>& scratch, const std::vector<std::uint32_t>& carried,
                            [[maybe_unused]] const std::vector<std::uint32_t>& stale) {
@@ -136,8 +136,8 @@ void ParticleStore::apply_permutation(std::span<const ParticleIndex> new_to_old)
     for (std::uint32_t slot : stale) std::fill_n(arena.data() + slot * capacity_, new_size, std::numeric_limits<real>::quiet_NaN());
 #endif
   };
-  permute_arena(hot_, scratch_hot_, carried_hot_, scratch_hot_slots_);
-  permute_arena(cold_, scratch_cold_, carried_cold_, scratch_cold_slots_);
+  permute_arena(hot_, scratch_hot_, carried_hot_, uncarried_hot_);
+  permute_arena(cold_, scratch_cold_, carried_cold_, uncarried_cold_);
   for (std::size_t k = 0; k < new_size; ++k) scratch_ids_[k] = ids_[new_to_old[k]];
   std::swap(ids_, scratch_ids_);
   std::fill(removal_mark_.begin(), removal_mark_.end(), 0);

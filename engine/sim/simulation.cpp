@@ -24,6 +24,10 @@
 namespace sphswe::sim {
 namespace {
 
+// The probe files' names (README "Output"): probes/<prefix><name>....csv. A run removes an
+// earlier run's files with these prefixes before it writes its own.
+constexpr std::string_view gauge_prefix = "gauge_", profile_prefix = "profile_", boundary_prefix = "boundary_";
+
 swe1d::CrossSection section_from(const io::Params& station) {
   const std::string& shape = station.string("shape");
   try {
@@ -446,7 +450,7 @@ struct Simulation::Probes {
     for (const auto& model : models) {
       std::vector<std::ofstream> files;
       for (const BoundarySample& b : model->boundary_samples()) {
-        files.emplace_back(folder / ("boundary_" + b.name + ".csv"));
+        files.emplace_back(folder / (std::string(boundary_prefix) + b.name + ".csv"));
         files.back() << "time [s],depth [m],level [m],discharge [m^3/s],inflow [m^3],outflow [m^3]\n"
                      << "# " << model->key() << " open boundary '" << b.name
                      << "': boundary state; discharge into the domain; cumulative volumes in and out\n";
@@ -483,7 +487,7 @@ struct Simulation::Probes {
     for (Profile& p : profiles) {
       while (p.next < p.times.size() && p.times[p.next] <= time + tolerance) {
         const ProbeColumns cols = p.model->probe_columns();
-        std::ofstream out(folder / ("profile_" + p.name + "_t" + time_tag(p.times[p.next]) + ".csv"));
+        std::ofstream out(folder / (std::string(profile_prefix) + p.name + "_t" + time_tag(p.times[p.next]) + ".csv"));
         out << "s [m],x [m],y [m]";
         for (std::size_t c = 0; c < cols.names.size(); ++c) out << ',' << cols.names[c] << " [" << cols.units[c] << ']';
         out << "\n# time = " << std::setprecision(10) << time << " s\n";
@@ -711,7 +715,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   for (const auto& entry : std::filesystem::directory_iterator(out_dir / "probes")) {
     const std::string name = entry.path().filename().string();
     const bool probe_file = entry.is_regular_file() && entry.path().extension() == ".csv" &&
-                            (name.starts_with("gauge_") || name.starts_with("profile_") || name.starts_with("boundary_"));
+                            (name.starts_with(gauge_prefix) || name.starts_with(profile_prefix) || name.starts_with(boundary_prefix));
     if (probe_file) std::filesystem::remove(entry.path());
   }
 
@@ -740,7 +744,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   for (const GaugeSite& site : gauge_sites_) {
     const ProbeColumns columns = site.model->probe_columns();
     Probes::Gauge gauge{site.name, site.model, site.point, {}};
-    gauge.file.open(probes.folder / ("gauge_" + gauge.name + ".csv"));
+    gauge.file.open(probes.folder / (std::string(gauge_prefix) + gauge.name + ".csv"));
     gauge.file << "time [s]";
     for (std::size_t c = 0; c < columns.names.size(); ++c)
       gauge.file << ',' << columns.names[c] << " [" << columns.units[c] << ']';

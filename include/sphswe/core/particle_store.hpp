@@ -92,7 +92,7 @@ class ParticleStore {
   std::vector<FieldAccess> arena_of_;   ///< field -> arena
   std::size_t hot_count_ = 0, cold_count_ = 0;
   std::vector<std::uint32_t> carried_hot_, carried_cold_;  ///< the slots a reorder moves
-  std::vector<std::uint32_t> scratch_hot_slots_, scratch_cold_slots_;  ///< the others
+  std::vector<std::uint32_t> uncarried_hot_, uncarried_cold_;  ///< the others
   AlignedBuffer<real> hot_, cold_, scratch_hot_, scratch_cold_;  ///< scratch: permutation targets
   AlignedBuffer<ParticleId> ids_, scratch_ids_;
   std::vector<std::uint8_t> removal_mark_;
