@@ -448,20 +448,35 @@ std::vector<Domain::WallParticle> Domain::wall_particles(real dx, int layers) co
         }
       }
       // The corner at the end vertex: the turn from this edge to the next, positive to the left.
-      // It opens a gap between the offset curves when it turns towards the water side.
+      // It opens a gap between the offset curves when it turns towards the water side. Each
+      // edge's layers run on past the vertex, one spacing apart, up to the gap's bisector: the
+      // lattice both edges' rows lie on (at a right angle, the square block). Filled by arcs
+      // around the vertex instead, a right angle's first layer had one particle 0.5 dx from the
+      // vertex where the lattice has one at 0.71 dx: its pressure kicked the corner's water
+      // diagonally (0.1 m/s in 0.25 s in a basin at rest with the conservative pressure; a
+      // standing wave there came out with more than its amplitude in noise).
       const Edge& next = edges[(k + 1) % edges.size()];
       const Point t1 = e.tangent(1), t2 = next.tangent(0);
       const real turn = std::atan2(t1[0] * t2[1] - t1[1] * t2[0], t1[0] * t2[0] + t1[1] * t2[1]);
       if (!(side * turn > 1e-12)) continue;
-      const Point start = scaled(left(t1), -side);
-      const real start_angle = std::atan2(start[1], start[0]);
+      const Point n1 = scaled(left(t1), -side), n2 = scaled(left(t2), -side);  // out of the water beyond each edge
+      // Up to the bisector, and no farther from the vertex than the layers reach beyond an edge:
+      // a particle farther from every wall is beyond the support of all water (a sharp corner's
+      // mitre is cut there).
+      const real reach = (layers + real(0.5)) * dx;
       for (int layer = 0; layer < layers; ++layer) {
         const real offset = (layer + real(0.5)) * dx;
-        const long parts = std::lround(std::abs(turn) * offset / dx);
-        for (long i = 0; i < parts; ++i) {
-          const real angle = start_angle + turn * (i + real(0.5)) / real(parts);
-          candidates.push_back(
-              {{next.a[0] + offset * std::cos(angle), next.a[1] + offset * std::sin(angle)}, std::size_t(layer)});
+        for (int from_next = 0; from_next < 2; ++from_next) {
+          const Point along = from_next ? scaled(t2, -1) : t1, out = from_next ? n2 : n1, other = from_next ? n1 : n2;
+          for (long i = 0;; ++i) {
+            const real s = (i + real(0.5)) * dx;
+            const Point r{s * along[0] + offset * out[0], s * along[1] + offset * out[1]};
+            if (std::hypot(r[0], r[1]) > reach) break;
+            // This edge's side of the bisector (ties to the first edge): nearer its normal's direction.
+            const real own = r[0] * out[0] + r[1] * out[1], theirs = r[0] * other[0] + r[1] * other[1];
+            if (from_next ? !(own > theirs) : own < theirs) break;
+            candidates.push_back({{e.b[0] + r[0], e.b[1] + r[1]}, std::size_t(layer)});
+          }
         }
       }
     }

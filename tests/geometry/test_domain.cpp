@@ -235,18 +235,27 @@ TEST_CASE("wall particles: rectangle, 3 layers") {
   const Domain d(rectangle(0, 0, L, W));
   const auto w = d.wall_particles(dx, layers);
   check_common(d, w, dx, layers);
-  // Every particle, corner fill included (round corners of radius (k + 1/2) dx), sits at its layer distance.
-  real worst = 0;
+  // The walls continue the water's lattice, corners included: every particle at ((i + 1/2) dx,
+  // (j + 1/2) dx), each corner filled by the square block of the two sides' rows run on past the
+  // vertex (cut at the layers' reach, (layers + 1/2) dx from it). Round corners (arcs of radius
+  // (k + 1/2) dx) put the first layer's particle 0.5 dx from the vertex, and the corner's water,
+  // nearer it than the lattice's 0.71 dx, was pushed off diagonally.
+  real off_lattice = 0;
   std::vector<long> per_layer(layers);
   for (const auto& q : w) {
-    worst = std::max(worst, std::abs(q.distance - (q.layer + 0.5) * dx));
+    for (const real c : q.position) off_lattice = std::max(off_lattice, std::abs(c / dx - 0.5 - std::round(c / dx - 0.5)));
     ++per_layer[q.layer];
   }
-  MESSAGE("largest |distance - (k + 1/2) dx| = " << worst);
-  CHECK(worst < 1e-9);
+  MESSAGE("largest distance from the lattice: " << off_lattice << " dx");
+  CHECK(off_lattice < 1e-9);
   for (int k = 0; k < layers; ++k) {
-    // Sides divided into L/dx and W/dx parts; each convex corner a quarter circle of radius (k + 1/2) dx.
-    const long expected = 2 * (std::lround(L / dx) + std::lround(W / dx)) + 4 * std::lround(pi / 2 * (k + 0.5));
+    // Sides divided into L/dx and W/dx parts; each corner's block points of layer k (the larger
+    // of their two row indices), within the reach.
+    long corner = 0;
+    for (int a = 0; a < layers; ++a)
+      for (int b = 0; b < layers; ++b)
+        corner += std::max(a, b) == k && std::hypot(a + 0.5, b + 0.5) <= layers + 0.5;
+    const long expected = 2 * (std::lround(L / dx) + std::lround(W / dx)) + 4 * corner;
     CHECK(per_layer[k] == expected);
   }
   const real gap = band_gap(d, w, layers * dx, dx / 10);
@@ -458,8 +467,11 @@ TEST_CASE("wall particles: D shape (an arc meeting its chord at right angles)") 
   const auto w = d.wall_particles(dx, layers);
   check_common(d, w, dx, layers);
   real worst_radius = 0, worst_distance = 0;
+  const Point corner_a = polar(c, r, 0), corner_b = polar(c, r, pi);
   for (const auto& q : w) {
-    // Every particle here is at its layer distance: arc offsets, chord offsets and the corner fans.
+    // Away from the two corners every particle is at its layer distance: arc and chord offsets.
+    // (At a corner each side's rows run on past the vertex: the rectangle's test.)
+    if (std::min(dist(q.position, corner_a), dist(q.position, corner_b)) < (layers + 0.5) * dx) continue;
     worst_distance = std::max(worst_distance, std::abs(q.distance - (q.layer + 0.5) * dx));
     if (q.position[1] > c[1])  // only the arc's offsets lie above the chord's line
       worst_radius = std::max(worst_radius, std::abs(dist(q.position, c) - (r + (q.layer + 0.5) * dx)));

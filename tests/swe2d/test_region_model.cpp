@@ -212,6 +212,30 @@ TEST_CASE("a lake at rest over a Gaussian bump and a step stays exactly at rest,
   }
 }
 
+TEST_CASE("a lake at rest in a box stays at rest with the regulariser on: the dummy walls' corners continue the lattice") {
+  // The conservative pressure (no rest switch) feels every irregularity of the arrangement. With
+  // the corners filled by arcs the corner particle took 0.1 m/s within 0.25 s (geometry::Domain).
+  RegionSetup setup = box_setup(20, 10, 1.0);
+  InitialWater2D water;
+  water.depth = 1.0;
+  setup.initial = {water};
+  Solver2DConfig config;
+  config.hybrid_pressure = false;
+  RegionModel model({setup}, config);
+  model.initialise();
+  real elapsed = 0;
+  while (elapsed < 2) {
+    const real dt = model.stable_dt(0.8);
+    model.step(dt);
+    elapsed += dt;
+  }
+  const Extremes e = extremes(model, 1.0);
+  MESSAGE("box at rest, conservative pressure, 2 s: max |U| " << e.max_speed << " m/s, max |level - 1| "
+          << e.max_level_change << " m");
+  CHECK(e.max_speed <= 1e-10);
+  CHECK(e.max_level_change <= 1e-10);
+}
+
 TEST_CASE("walls of each kind keep every particle of a sloshing basin inside, and the volume is unchanged") {
   for (WallKind kind : {WallKind::dummy, WallKind::mirror, WallKind::repellent}) {
     RegionSetup setup = box_setup(10, 4, 0.25);

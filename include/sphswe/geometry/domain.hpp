@@ -62,8 +62,9 @@ class Domain {
   /// concentric arcs, exactly on the circle; an arc whose offset radius would be <= 0 gets no
   /// particles on that layer).
   /// Corners: where the wall is convex as seen from the water (the offset curves of two edges
-  /// leave a gap outside), fill the gap with particles on arcs around the vertex at the same layer
-  /// radii (round(angle * radius / dx) parts, middles again, none if that rounds to 0); where
+  /// leave a gap outside), each edge's layers run on past the vertex at dx apart, up to the
+  /// gap's bisector and no farther than (layers + 1/2) dx from the vertex (at a right angle the
+  /// square block of the water's lattice; domain.cpp has why not arcs); where
   /// concave (offset curves overlap), drop any particle closer than 0.5*dx to one already
   /// kept, and drop any that lies inside the water (both rules apply to every particle).
   /// Every wall particle records its nearest wall point and the normal there pointing into the
