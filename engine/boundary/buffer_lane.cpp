@@ -34,6 +34,7 @@ Conveyor::Plan Conveyor::advance(std::span<const real> beyond, real area, real i
 Conveyor::Plan Conveyor::advance_fed(std::span<const real> beyond, real area, real volume, real depth,
                                      real spacing) {
   fix_particle_volume(area, spacing);
+  receiving_ = true;
   // Fed before the buffer was ever wet: held until there is a particle volume to count it in.
   fed_unplaced_ += volume;
   if (!(volume_ > 0)) return {};
@@ -56,6 +57,17 @@ Conveyor::Plan Conveyor::advance_fed(std::span<const real> beyond, real area, re
   return plan;
 }
 
+real Conveyor::start_receiving(real inside, real area, real spacing) {
+  fix_particle_volume(area, spacing);
+  if (receiving_ || !(volume_ > 0) || !(area > 0)) return 0;
+  // The first particle at (1 - phase) lane spacings beyond the line, one behind the water's.
+  const real lane_spacing = volume_ / area;
+  const real phase = std::isfinite(inside) ? std::clamp(inside / lane_spacing, real(0), real(0.999)) : fed_phase_;
+  const real fed = (phase - fed_phase_) * volume_;
+  fed_phase_ = phase;
+  return fed;
+}
+
 Conveyor::Plan relay_giving_lane(std::span<const real> beyond, std::span<const real> volume, real area, real depth,
                                  real spacing) {
   Conveyor::Plan plan;
@@ -72,12 +84,11 @@ Conveyor::Plan relay_giving_lane(std::span<const real> beyond, std::span<const r
   return plan;
 }
 
-Conveyor::Plan keep_lane(std::span<const real> beyond, real depth, real spacing, BackInside back_inside,
-                         Refill refill) {
+Conveyor::Plan keep_lane(std::span<const real> beyond, real depth, real spacing, Refill refill) {
   Conveyor::Plan plan;
   std::size_t inside = 0;
   while (inside < beyond.size() && beyond[inside] < 0) ++inside;
-  (back_inside == BackInside::enters ? plan.entered : plan.dropped) = inside;
+  plan.entered = inside;
   while (inside + plan.kept < beyond.size() && beyond[inside + plan.kept] <= depth) {
     plan.positions.push_back(beyond[inside + plan.kept]);
     ++plan.kept;

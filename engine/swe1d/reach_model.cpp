@@ -1399,6 +1399,8 @@ void ReachModel::update_open_boundaries(real time) {
     boundary::Conveyor::Plan plan;
     real volume = end.area * spacing;
     if (receiving) {
+      // An end that starts receiving continues its water's row (Conveyor::start_receiving).
+      end.port.fed += end.conveyor.start_receiving(nearest[e].first, end.area, spacing);
       const real taken = end.port.take(end.area * inward_speed * elapsed[e], elapsed[e], end.port.relaxation_time(inward_speed));
       plan = end.conveyor.advance_fed(beyond, end.area, taken, end.buffer_depth, spacing);
       volume = end.conveyor.particle_volume();
@@ -1406,6 +1408,7 @@ void ReachModel::update_open_boundaries(real time) {
       plan = end.conveyor.advance(beyond, end.area, inward_speed, elapsed[e], end.buffer_depth, spacing);
       volume = end.conveyor.particle_volume();
     } else if (end.condition->is_interface()) {
+      end.conveyor.stop_receiving();
       // Giving: re-laid at the other model's density, what drifted back in dropped.
       std::vector<real> volumes(lane.size());
       for (std::size_t k = 0; k < lane.size(); ++k) volumes[k] = m[lane[k].second];
@@ -1414,7 +1417,6 @@ void ReachModel::update_open_boundaries(real time) {
       // Stage, rating, free: buffer that crossed in enters, buffer beyond the strip goes; where
       // the boundary velocity points inwards, or the buffer is empty, it is filled up.
       plan = boundary::keep_lane(beyond, end.area > 0 ? end.buffer_depth : real(-1), spacing,
-                                 boundary::BackInside::enters,
                                  inward_speed > 0 ? boundary::Refill::always : boundary::Refill::when_empty);
     }
     for (std::size_t k = 0; k < plan.dropped; ++k) store_.mark_for_removal(lane[k].second);

@@ -2142,7 +2142,11 @@ void RegionModel::update_open_boundaries(real time) {
     }
     real fed = 0, fed_area = 0;
     if (receiving) {
-      for (std::size_t c = 0; c < seg.columns; ++c) fed_area += seg.depth[c] * w;
+      for (std::size_t c = 0; c < seg.columns; ++c) {
+        fed_area += seg.depth[c] * w;
+        // A column that starts receiving continues its water's row (Conveyor::start_receiving).
+        seg.port.fed += seg.conveyors[c].start_receiving(nearest[k].empty() ? real(0) : nearest[k][c].first, seg.depth[c] * w, dx);
+      }
       fed = seg.port.take(fed_area * port_inward_speed * elapsed[k], elapsed[k], seg.port.relaxation_time(port_inward_speed));
     }
     for (std::size_t c = 0; c < seg.columns; ++c) {
@@ -2161,12 +2165,12 @@ void RegionModel::update_open_boundaries(real time) {
         plan = seg.conveyors[c].advance(beyond, area, inward_speed, elapsed[k], seg.buffer_depth, dx);
         volume = seg.conveyors[c].particle_volume();
       } else if (seg.condition->is_interface()) {
+        seg.conveyors[c].stop_receiving();
         // Giving: the lane continues the water's own arrangement (buffer_lane.hpp).
-        plan = boundary::keep_lane(beyond, d > 0 ? seg.buffer_depth : real(-1), dx, boundary::BackInside::dropped,
-                                   boundary::Refill::always);
+        plan = boundary::keep_lane(beyond, d > 0 ? seg.buffer_depth : real(-1), dx, boundary::Refill::always);
       } else {
         // Stage, rating, free: as in 1D (buffer_lane.hpp).
-        plan = boundary::keep_lane(beyond, d > 0 ? seg.buffer_depth : real(-1), dx, boundary::BackInside::enters,
+        plan = boundary::keep_lane(beyond, d > 0 ? seg.buffer_depth : real(-1), dx,
                                    inward_speed > 0 ? boundary::Refill::always : boundary::Refill::when_empty);
       }
       const real a = (static_cast<real>(c) + 0.5) * w;
@@ -2180,6 +2184,8 @@ void RegionModel::update_open_boundaries(real time) {
           store_.data(f_.m)[i] = volume;  // exactly one conveyor volume per entry (Conveyor::advance_fed)
           store_.data(f_.V)[i] = volume / store_.data(f_.d)[i];
           seg.port.entered += volume;
+        } else if (seg.condition->is_interface()) {
+          seg.port.given -= m[i];  // back inside a giving lane: the water it was, given back (keep_lane)
         } else {
           seg.inflow += m[i];
         }

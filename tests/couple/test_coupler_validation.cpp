@@ -11,9 +11,12 @@
 //    reflected at each interface (10 m upstream of it, after the bore has passed, against the
 //    run without that interface: all-1D, all-2D, and for the second line also
 //    first_line_only.toml, which has the first line) at most 2 % of the incident height;
-//  * the ledger of both closes to 1e-9 and the two sides' exchange cancels.
+//  * cases/coupled_seiche (a hump sloshing through both lines of a closed basin, the flow turning
+//    at each line every 40-80 s) against all_1d.toml: the level at six gauges over the first
+//    200 s within 10 % of the wave height (rms, each gauge); the all-2D run printed for scale;
+//  * the ledger of all three closes to 1e-9 and the two sides' exchange cancels.
 // Binding: the ledgers, the uniform flow's depth and discharge (every instant and the mean
-// profile), its level steps, and the dam break's profiles. The open item (cases/coupled_*/README.md),
+// profile), its level steps, the dam break's profiles, and the seiche's levels. The open item (cases/coupled_*/README.md),
 // the dam break's reflections, is marked may_fail: it runs and prints its figures.
 #include <doctest/doctest.h>
 
@@ -307,4 +310,91 @@ TEST_CASE("coupled dam break: the wave reflected at each interface <= 2 % of the
   CHECK(f.first <= 0.02);
   CHECK(f.second <= 0.02);
   CHECK(f.second_own <= 0.02);
+}
+
+namespace {
+
+/// The coupled seiche against its all-1D run (and, for scale, its all-2D run): per gauge, the
+/// largest and the rms level difference over t <= `until` (m).
+struct SeicheGauge {
+  std::string name;
+  double worst = 0, rms = 0;
+};
+
+std::vector<SeicheGauge> seiche_differences(const std::filesystem::path& run, const std::filesystem::path& reference,
+                                            double until) {
+  std::vector<SeicheGauge> out;
+  for (const char* name : {"x100", "x190", "x250", "x310", "x400", "x480"}) {
+    const auto a = read_csv_columns(run / "probes" / ("gauge_" + std::string(name) + ".csv"));
+    const auto b = read_csv_columns(reference / "probes" / ("gauge_" + std::string(name) + ".csv"));
+    SeicheGauge g{name};
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < a[0].size() && a[0][k] <= until + 1e-9; ++k) {
+      const double difference = a[2][k] - interpolate(b[0], b[2], a[0][k]);  // level
+      g.worst = std::max(g.worst, std::abs(difference));
+      sum += difference * difference;
+      ++n;
+    }
+    g.rms = n ? std::sqrt(sum / static_cast<double>(n)) : 0;
+    out.push_back(g);
+  }
+  return out;
+}
+
+/// How often the discharge through a line changed sign, counted between +-threshold (m^3/s).
+int turns(const std::filesystem::path& out, const std::string& boundary, double threshold) {
+  const auto c = read_csv_columns(out / "probes" / ("boundary_" + boundary + ".csv"));
+  int sign = 0, count = 0;
+  for (double q : c[3]) {
+    const int now = q > threshold ? 1 : q < -threshold ? -1 : 0;
+    if (now != 0 && sign != 0 && now != sign) ++count;
+    if (now != 0) sign = now;
+  }
+  return count;
+}
+
+}  // namespace
+
+TEST_CASE("coupled seiche: the flow turns at both lines, the ledger closes and the exchange cancels") {
+  const auto& run = coupled_run("coupled_seiche");
+  check_ledger(run, "coupled_seiche");
+  const int upper = turns(run.out_dir, "upper_middle_2d", 0.1), lower = turns(run.out_dir, "middle_lower_2d", 0.1);
+  std::printf("coupled_seiche: the discharge turned %d times at x = 200 m and %d times at x = 300 m\n", upper, lower);
+  CHECK(upper >= 3);
+  CHECK(lower >= 3);
+}
+
+TEST_CASE("coupled seiche: the level within 10 % of the wave height of the all-1D run over the first 200 s") {
+  // Each line gives and receives in turn. A receiver started at the phase its lane had when it
+  // last received, a 2D giving lane dropped the particles that drifted back in (a hole at the
+  // line as the flow turned), and before the giver's first lump a receiver took nothing it was
+  // not handed (the first wave at a line with water at rest beyond it): 98 mm at worst and
+  // 14.7 mm rms in the first 100 s, 27 mm rms over 200 s (cases/coupled_seiche/README.md).
+  const auto& coupled = coupled_run("coupled_seiche");
+  const auto all_1d = run_case("coupled_seiche", {"output.frames=false"}, "all_1d.toml");
+  const auto all_2d = run_case("coupled_seiche", {"output.frames=false"}, "all_2d.toml");
+  const double height = 0.1;  // each of the two waves the hump splits into
+  for (const double until : {200.0, 400.0}) {
+    const auto c = seiche_differences(coupled.out_dir, all_1d.out_dir, until);
+    const auto s = seiche_differences(all_2d.out_dir, all_1d.out_dir, until);
+    std::string line;
+    double worst_rms = 0, scale_rms = 0;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      char buffer[128];
+      std::snprintf(buffer, sizeof buffer, " %s %.0f/%.1f (all-2D %.0f/%.1f)", c[k].name.c_str(), 1e3 * c[k].worst,
+                    1e3 * c[k].rms, 1e3 * s[k].worst, 1e3 * s[k].rms);
+      line += buffer;
+      worst_rms = std::max(worst_rms, c[k].rms);
+      scale_rms = std::max(scale_rms, s[k].rms);
+    }
+    std::printf("coupled_seiche vs all-1D, t <= %.0f s, level difference largest / rms (mm):%s; largest rms %.1f %% "
+                "of the wave height (all-2D %.1f %%)\n",
+                until, line.c_str(), 100 * worst_rms / height, 100 * scale_rms / height);
+    if (until == 200.0)
+      for (const SeicheGauge& g : c) {
+        INFO("gauge " << g.name);
+        CHECK(g.rms <= 0.1 * height);
+      }
+  }
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "sphswe/boundary/buffer_lane.hpp"
@@ -79,6 +80,24 @@ Takes lumpy_giver(bool with_in_transit) {
 
 }  // namespace
 
+TEST_CASE("Port::take: before the giver's first lump the receiver may take the giver's water already past the line") {
+  // A gentle wave at a line with water at rest beyond: the giver's nearest particle (10 m^3)
+  // a quarter of its length past its lattice place, nothing handed over yet.
+  couple::Port port;
+  port.other_in_transit = 2.5;
+  real taken = 0;
+  for (int k = 0; k < 50; ++k) taken += port.take(0.1, 1, 1e6);
+  // Its own flux, 0.1 a step, up to the share past the line and one step's flux: not one step's
+  // flux in all (the receiver shut until the first whole particle crossed).
+  CHECK(taken == doctest::Approx(2.5 + 0.1));
+  // Once the giver has handed over a lump, the loan is a lump.
+  port.received = 10;
+  port.reserve = 10;
+  port.other_in_transit = 0;
+  for (int k = 0; k < 500; ++k) taken += port.take(0.1, 1, 1e6);
+  CHECK(port.received - port.fed == doctest::Approx(-10));
+}
+
 TEST_CASE("Port::take: a giver's in-transit volume takes the lumps' sawtooth out of the correction") {
   const Takes lumpy = lumpy_giver(false), smooth = lumpy_giver(true);
   MESSAGE("take against a steady flux of 1 per step, lumps of 10 every 10 steps: swing " << lumpy.swing
@@ -129,14 +148,15 @@ TEST_CASE("relay_giving_lane: the other model's density from the nearest particl
 }
 
 TEST_CASE("keep_lane, as a giving 2D lane: the crossed water keeps its places, the lane is filled beyond it") {
-  // Two drifted back inside (dropped), three within the depth (kept where they are), one beyond.
+  // Two drifted back inside (they re-enter, given back), three within the depth (kept where they
+  // are), one beyond.
   const std::vector<real> beyond{-0.3, -0.01, 0.05, 0.4, 0.62, 1.7};
   const auto giving = [](std::span<const real> b, real depth, real spacing) {
-    return boundary::keep_lane(b, depth, spacing, boundary::BackInside::dropped, boundary::Refill::always);
+    return boundary::keep_lane(b, depth, spacing, boundary::Refill::always);
   };
   const boundary::Conveyor::Plan lane = giving(beyond, 1.5, 0.5);
-  CHECK(lane.dropped == 2);
-  CHECK(lane.entered == 0);  // nothing enters from a giving lane
+  CHECK(lane.dropped == 0);
+  CHECK(lane.entered == 2);  // dropped, they left a hole at the line where the flow turned
   REQUIRE(lane.kept == 3);
   CHECK(lane.positions[0] == 0.05);
   CHECK(lane.positions[1] == 0.4);
@@ -149,4 +169,23 @@ TEST_CASE("keep_lane, as a giving 2D lane: the crossed water keeps its places, t
   REQUIRE(empty.positions.size() == 3);
   CHECK(empty.positions[0] == doctest::Approx(0.25));
   CHECK(empty.positions[2] == doctest::Approx(1.25));
+}
+
+TEST_CASE("Conveyor::start_receiving: a lane that starts receiving follows the water's row one lane spacing behind") {
+  // m0 = area x spacing = 2 x 0.5 = 1: lane spacing 0.5. The water's particle nearest the line
+  // 0.15 inside: the lane's first particle 0.35 beyond (its phase 0.3), not at the phase it
+  // had (0.5 at the start, 0.25 beyond here: 0.4 from the water, where the lattice has 0.5).
+  boundary::Conveyor conveyor;
+  const real fed = conveyor.start_receiving(0.15, 2, 0.5);
+  CHECK(fed == doctest::Approx((0.3 - 0.5) * 1));  // re-phasing is feeding: the caller counts it
+  const boundary::Conveyor::Plan plan = conveyor.advance_fed({}, 2, 0, 1.2, 0.5);
+  REQUIRE(!plan.positions.empty());
+  CHECK(plan.positions[0] == doctest::Approx(0.35));
+  // While it receives it is left alone; after a giving step it re-phases again.
+  CHECK(conveyor.start_receiving(0.45, 2, 0.5) == 0);
+  conveyor.stop_receiving();
+  CHECK(conveyor.start_receiving(0.45, 2, 0.5) == doctest::Approx(0.9 - 0.3));
+  // No water near the line (infinity): the phase stays.
+  conveyor.stop_receiving();
+  CHECK(conveyor.start_receiving(std::numeric_limits<real>::infinity(), 2, 0.5) == 0);
 }

@@ -5,8 +5,9 @@
 // Narayanaswamy et al. 2010). The coupler (couple/coupler.hpp) fills `stations` and
 // `received`; the model counts `given` and `entered` particle by particle at its line.
 //
-// Mass: water that crosses out of a model at the line is given (its volume, exactly); the
-// coupler hands the same volume to the other side (received), into an account. The giver
+// Mass: water that crosses out of a model at the line is given (its volume, exactly; a 2D
+// giving lane's particle that drifts back inside is given back); the coupler hands the same
+// volume to the other side (received), into an account. The giver
 // hands over whole particles, a step's worth at a time (a 1D particle is a whole row of 2D
 // ones, and a 2D row crosses in one step), but the receiver must let the water in smoothly:
 // its buffer is a conveyor (boundary/buffer_lane.hpp) that takes from the account at its own
@@ -56,7 +57,7 @@ struct Port {
   std::vector<PortState> stations;   ///< the other model's state there
   real received = 0;                 ///< cumulative volume handed over by the coupler (m^3)
   /// Kept by the model.
-  real given = 0;          ///< cumulative volume that crossed out at the line (m^3)
+  real given = 0;          ///< cumulative volume that crossed out at the line, less what drifted back in (m^3)
   real entered = 0;        ///< cumulative volume that entered from the buffer (m^3)
   real fed = 0;            ///< received volume already handed to the conveyors (m^3)
   real buffer_depth = 0;   ///< how deep the buffer reaches beyond the line (m): the stations' extent
@@ -72,7 +73,8 @@ struct Port {
 
   /// What a receiving buffer takes from the account this step (and marks as fed): its own flux
   /// over the step, `flux_volume` = area x inward speed x `elapsed`, plus (account +
-  /// other_in_transit) x elapsed / `relaxation_time`, within [0, account + reserve].
+  /// other_in_transit) x elapsed / `relaxation_time`, within [0, account + max(reserve, flux)];
+  /// before the giver's first lump (reserve 0), within [0, account + flux + other_in_transit].
   real take(real flux_volume, real elapsed, real relaxation_time) noexcept;
   /// The receiver's relaxation time for `take`: `relaxation_spacings` spacings of flow at its
   /// inward speed.
