@@ -2145,7 +2145,7 @@ void RegionModel::update_open_boundaries(real time) {
       for (std::size_t c = 0; c < seg.columns; ++c) {
         fed_area += seg.depth[c] * w;
         // A column that starts receiving continues its water's row (Conveyor::start_receiving).
-        seg.port.fed += seg.conveyors[c].start_receiving(nearest[k].empty() ? real(0) : nearest[k][c].first, seg.depth[c] * w, dx);
+        seg.port.fed += seg.conveyors[c].start_receiving(nearest[k][c].first, seg.depth[c] * w, dx);
       }
       fed = seg.port.take(fed_area * port_inward_speed * elapsed[k], elapsed[k], seg.port.relaxation_time(port_inward_speed));
     }

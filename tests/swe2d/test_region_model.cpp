@@ -37,6 +37,15 @@ RegionSetup box_setup(real width, real height, real spacing, std::vector<BedFeat
                       spacing, std::move(features));
 }
 
+/// The same box over a flat bed, filled with water at rest to `level`.
+RegionSetup box_of_water(real width, real height, real spacing, real level) {
+  RegionSetup setup = box_setup(width, height, spacing);
+  InitialWater2D water;
+  water.level = level;
+  setup.initial = {water};
+  return setup;
+}
+
 /// A width x height box, equal-mass layout at `spacing` (that of the deep water): `deep` m of
 /// water for x < split, `shallow` m beyond (over the whole box, the deep piece drawn over it, or
 /// in its own polygon x >= split when `shallow_own_polygon`).
@@ -214,11 +223,8 @@ TEST_CASE("a lake at rest over a Gaussian bump and a step stays exactly at rest,
 
 TEST_CASE("a lake at rest in a box stays at rest with the regulariser on: the dummy walls' corners continue the lattice") {
   // The conservative pressure (no rest switch) feels every irregularity of the arrangement. With
-  // the corners filled by arcs the corner particle took 0.1 m/s within 0.25 s (geometry::Domain).
-  RegionSetup setup = box_setup(20, 10, 1.0);
-  InitialWater2D water;
-  water.depth = 1.0;
-  setup.initial = {water};
+  // the corners filled by arcs the water here took 0.061 m/s within the 2 s (geometry::Domain).
+  const RegionSetup setup = box_of_water(20, 10, 1.0, 1.0);
   Solver2DConfig config;
   config.hybrid_pressure = false;
   RegionModel model({setup}, config);
@@ -578,10 +584,7 @@ namespace {
 /// after `duration`, over U0 (least squares over the particles more than 2 spacings from a wall).
 real cellular_vortex_amplitude(real eddy_viscosity, real duration) {
   const real side = 10, spacing = 0.1, amplitude = 0.1;
-  RegionSetup setup = box_setup(side, side, spacing);
-  InitialWater2D water;
-  water.level = 1.0;
-  setup.initial = {water};
+  const RegionSetup setup = box_of_water(side, side, spacing, 1.0);
   Solver2DConfig config;
   config.eddy_viscosity = eddy_viscosity;
   RegionModel model({setup}, config);
