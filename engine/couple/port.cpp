@@ -30,13 +30,14 @@ real Port::take(real flux_volume, real elapsed, real relaxation_time) noexcept {
   const real smoothed = account + other_in_transit;
   const real correction = relaxation_time > 0 ? smoothed * std::min(elapsed / relaxation_time, real(1)) : smoothed;
   // The account may go negative by one of the giver's lumps: the receiver lends what the giver
-  // is about to hand over, rather than hold back a wave front. Before the giver's first lump,
-  // by this step's flux and the giver's water already past the line (its in-transit share):
-  // with this step's flux alone, a gentle wave reaching a line with water at rest beyond it
-  // found the receiver shut until the giver's first particle had crossed, which the flow held
-  // back by that shut receiver had not done after 37 s: the line sent 70 % of a 2.5 cm wave back
-  // (cases/coupled_seiche/README.md).
-  const real loan = reserve > 0 ? std::max(reserve, flux) : flux + std::max(other_in_transit, real(0));
+  // is about to hand over, rather than hold back a wave front. Before the giver's first lump, by
+  // the larger of this step's flux and the giver's water already past the line (its in-transit
+  // share): with this step's flux alone, a gentle wave reaching a line with water at rest beyond
+  // it found the receiver shut until the giver's first particle had crossed, which the flow held
+  // back by that shut receiver had not done after 37 s, and 70 % of a 2.5 cm wave was sent back
+  // at every spacing tried; with the flux plus the share the receiver let a bore's front in too
+  // early (cases/coupled_seiche/README.md, cases/coupled_dambreak/README.md "The first lump").
+  const real loan = reserve > 0 ? std::max(reserve, flux) : std::max(flux, other_in_transit);
   const real taken = std::clamp(flux + correction, real(0), std::max(account + loan, real(0)));
   fed += taken;
   return taken;

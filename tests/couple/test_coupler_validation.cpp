@@ -13,7 +13,8 @@
 //    first_line_only.toml, which has the first line) at most 2 % of the incident height;
 //  * cases/coupled_seiche (a hump sloshing through both lines of a closed basin, the flow turning
 //    at each line every 40-80 s) against all_1d.toml: the level at six gauges over the first
-//    200 s within 10 % of the wave height (rms, each gauge); the all-2D run printed for scale;
+//    200 s, rms, no farther from it than twice the all-2D run's own largest rms (the coupling
+//    adds no more than the 2D model's own departure in this scene);
 //  * the ledger of all three closes to 1e-9 and the two sides' exchange cancels.
 // Binding: the ledgers, the uniform flow's depth and discharge (every instant and the mean
 // profile), its level steps, the dam break's profiles, and the seiche's levels. The open item (cases/coupled_*/README.md),
@@ -365,12 +366,13 @@ TEST_CASE("coupled seiche: the flow turns at both lines, the ledger closes and t
   CHECK(lower >= 3);
 }
 
-TEST_CASE("coupled seiche: the level within 10 % of the wave height of the all-1D run over the first 200 s") {
+TEST_CASE("coupled seiche: the level no farther from the all-1D run than twice the all-2D run's departure, first 200 s") {
   // Each line gives and receives in turn. A receiver started at the phase its lane had when it
   // last received, a 2D giving lane dropped the particles that drifted back in (a hole at the
   // line as the flow turned), and before the giver's first lump a receiver took nothing it was
   // not handed (the first wave at a line with water at rest beyond it): 98 mm at worst and
-  // 14.7 mm rms in the first 100 s, 27 mm rms over 200 s (cases/coupled_seiche/README.md).
+  // 14.7 mm rms in the first 100 s, 35 mm rms at worst over 200 s, against 14.8 mm allowed
+  // here (cases/coupled_seiche/README.md).
   const auto& coupled = coupled_run("coupled_seiche");
   const auto all_1d = run_case("coupled_seiche", {"output.frames=false"}, "all_1d.toml");
   const auto all_2d = run_case("coupled_seiche", {"output.frames=false"}, "all_2d.toml");
@@ -393,8 +395,8 @@ TEST_CASE("coupled seiche: the level within 10 % of the wave height of the all-1
                 until, line.c_str(), 100 * worst_rms / height, 100 * scale_rms / height);
     if (until == 200.0)
       for (const SeicheGauge& g : c) {
-        INFO("gauge " << g.name);
-        CHECK(g.rms <= 0.1 * height);
+        INFO("gauge " << g.name << ", the all-2D run's largest rms " << scale_rms << " m");
+        CHECK(g.rms <= 2 * scale_rms);
       }
   }
 }

@@ -87,9 +87,9 @@ TEST_CASE("Port::take: before the giver's first lump the receiver may take the g
   port.other_in_transit = 2.5;
   real taken = 0;
   for (int k = 0; k < 50; ++k) taken += port.take(0.1, 1, 1e6);
-  // Its own flux, 0.1 a step, up to the share past the line and one step's flux: not one step's
-  // flux in all (the receiver shut until the first whole particle crossed).
-  CHECK(taken == doctest::Approx(2.5 + 0.1));
+  // Its own flux, 0.1 a step, up to the share past the line: not one step's flux in all (the
+  // receiver shut until the first whole particle crossed).
+  CHECK(taken == doctest::Approx(2.5));
   // Once the giver has handed over a lump, the loan is a lump.
   port.received = 10;
   port.reserve = 10;

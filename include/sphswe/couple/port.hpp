@@ -74,7 +74,7 @@ struct Port {
   /// What a receiving buffer takes from the account this step (and marks as fed): its own flux
   /// over the step, `flux_volume` = area x inward speed x `elapsed`, plus (account +
   /// other_in_transit) x elapsed / `relaxation_time`, within [0, account + max(reserve, flux)];
-  /// before the giver's first lump (reserve 0), within [0, account + flux + other_in_transit].
+  /// before the giver's first lump (reserve 0), within [0, account + max(flux, other_in_transit)].
   real take(real flux_volume, real elapsed, real relaxation_time) noexcept;
   /// The receiver's relaxation time for `take`: `relaxation_spacings` spacings of flow at its
   /// inward speed.
