@@ -50,6 +50,11 @@ std::filesystem::path profile_file(const std::filesystem::path& out, const std::
   return out / "probes" / ("profile_" + name + buffer);
 }
 
+/// A gauge's columns (time, then the model's: d, level, ...).
+std::vector<std::vector<double>> gauge_columns(const std::filesystem::path& out, const std::string& name) {
+  return read_csv_columns(out / "probes" / ("gauge_" + name + ".csv"));
+}
+
 /// A 1D profile (columns s, x, y, d, level, u, A, Q, zb).
 Profile reach_profile(const std::filesystem::path& out, const std::string& name, double t) {
   const auto c = read_csv_columns(profile_file(out, name, t));
@@ -264,19 +269,16 @@ const DamBreakFigures& dambreak_figures() {
         if (a[0][k] > after) worst = std::max(worst, std::abs(a[1][k] - interpolate(b[0], b[1], a[0][k])));
       return worst / incident;
     };
-    const auto gauge = [](const std::filesystem::path& out, const std::string& name) {
-      return read_csv_columns(out / "probes" / ("gauge_" + name + ".csv"));
-    };
     auto section_gauge = [&](const std::filesystem::path& out, const std::string& x) {
       std::vector<std::vector<double>> mean;
       for (int y : {1, 3, 5, 7, 9}) {
-        const auto c = gauge(out, x + "_y" + std::to_string(y));
+        const auto c = gauge_columns(out, x + "_y" + std::to_string(y));
         if (mean.empty()) mean = {c[0], std::vector<double>(c[0].size(), 0)};
         for (std::size_t k = 0; k < mean[0].size(); ++k) mean[1][k] += c[1][k] / 5;
       }
       return mean;
     };
-    const double first = reflection(gauge(coupled.out_dir, "x590"), gauge(all_1d.out_dir, "x590"), 590);
+    const double first = reflection(gauge_columns(coupled.out_dir, "x590"), gauge_columns(all_1d.out_dir, "x590"), 590);
     const double second =
         reflection(section_gauge(coupled.out_dir, "x680"), section_gauge(all_2d.out_dir, "x680"), 680);
     // The second line's own wavelet, for the record: against a run with the first line and not
@@ -326,8 +328,7 @@ std::vector<SeicheGauge> seiche_differences(const std::filesystem::path& run, co
                                             double until) {
   std::vector<SeicheGauge> out;
   for (const char* name : {"x100", "x190", "x250", "x310", "x400", "x480"}) {
-    const auto a = read_csv_columns(run / "probes" / ("gauge_" + std::string(name) + ".csv"));
-    const auto b = read_csv_columns(reference / "probes" / ("gauge_" + std::string(name) + ".csv"));
+    const auto a = gauge_columns(run, name), b = gauge_columns(reference, name);
     SeicheGauge g{name};
     double sum = 0;
     std::size_t n = 0;
